@@ -120,12 +120,19 @@ def annular_sectors(
     sectors: int,
     name: str = "ring",
     phase_rad: float = 0.0,
+    overlap_rad: float = 0.0,
 ) -> list[ConvexPart]:
-    """A flat ring between radii ``r_in_m`` and ``r_out_m``, from z0 to z1, as convex sectors."""
+    """A flat ring between radii ``r_in_m`` and ``r_out_m``, from z0 to z1, as convex sectors.
+
+    ``overlap_rad`` [rad] widens every sector by that angle at both ends so that neighbouring
+    sectors overlap instead of sharing a face: two parts that share a planar face may split it
+    along different diagonals, which leaves zero-volume slivers (extra bodies) in the boolean
+    union of the parts. 1e-3 rad is plenty.
+    """
     parts = []
     step = 2.0 * np.pi / sectors
     for k in range(sectors):
-        a0, a1 = phase_rad + k * step, phase_rad + (k + 1) * step
+        a0, a1 = phase_rad + k * step - overlap_rad, phase_rad + (k + 1) * step + overlap_rad
         pts = []
         for a in (a0, a1):
             for r in (r_in_m, r_out_m):
@@ -141,12 +148,14 @@ def revolved_shell(
     sectors: int,
     name: str = "shell",
     phase_rad: float = 0.0,
+    overlap_rad: float = 0.0,
 ) -> list[ConvexPart]:
     """A thin shell of revolution about z, as convex pieces.
 
     ``profile_rz`` (K,2) is the shell's mid-surface profile (radius, height) [m] from one end to
     the other; each profile segment times each of ``sectors`` angular sectors is one convex
-    piece, thickened by ``thickness_m`` along the profile normal.
+    piece, thickened by ``thickness_m`` along the profile normal. ``overlap_rad`` [rad] widens
+    every sector at both ends so that neighbours overlap (see :func:`annular_sectors`).
     """
     prof = np.asarray(profile_rz, float)
     parts = []
@@ -161,7 +170,7 @@ def revolved_shell(
         quad += [(r1 + s * h * n[0], z1 + s * h * n[1]) for s in (-1, 1)]
         for k in range(sectors):
             pts = []
-            for a in (phase_rad + k * step, phase_rad + (k + 1) * step):
+            for a in (phase_rad + k * step - overlap_rad, phase_rad + (k + 1) * step + overlap_rad):
                 for r, z in quad:
                     r = max(r, 0.0)
                     pts.append([r * np.cos(a), r * np.sin(a), z])

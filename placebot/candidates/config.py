@@ -1,0 +1,46 @@
+"""Settings of candidate generation."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+from placebot.candidates.errors import CandidateError
+
+
+@dataclass(frozen=True)
+class CandidateConfig:
+    """How candidate placements are drawn.
+
+    - ``num_locations`` distinct 3D locations are drawn uniformly in the placing region: the
+      area's bounding box in x and y, and in z from the box's bottom to its top plus
+      ``headroom_factor`` times the object's bounding-box diagonal (so objects can be put on
+      top of the area, not only inside it).
+    - Each location is paired with the 18 orientations of ``orientations.py``; the object's
+      placing point, the centre of its bounding box in that orientation, goes to the location.
+    - A placement whose object intersects the area there is removed (exact test on the
+      convex parts). The others are lowered along -z until the object is ``contact_gap_m``
+      above the first support below it, as a robot without force sensing lowers an object to
+      a computed contact height; one with nothing below stays where it was drawn (it will
+      fall, and be labelled unstable).
+    """
+
+    num_locations: int = 100
+    headroom_factor: float = 0.5
+    contact_gap_m: float = 0.0005
+    min_drop_step_m: float = 0.0015
+    search_tol_m: float = 0.00005
+    max_lowering_iterations: int = 400
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.num_locations, int) or self.num_locations < 1:
+            raise CandidateError(f"CandidateConfig.num_locations must be an integer >= 1, got {self.num_locations!r}")
+        for n in ("headroom_factor", "contact_gap_m", "min_drop_step_m", "search_tol_m"):
+            v = getattr(self, n)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise CandidateError(f"CandidateConfig.{n} must be a positive finite number, got {v!r}")
+        if self.search_tol_m >= self.contact_gap_m:
+            raise CandidateError("CandidateConfig.search_tol_m must be smaller than contact_gap_m")
+
+    def to_json(self) -> dict:
+        return {f.name: getattr(self, f.name) for f in fields(self)}

@@ -1,0 +1,159 @@
+"""Candidate placements of an object in an area (see :class:`CandidateConfig` for the rules)."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from placebot.candidates.config import CandidateConfig
+from placebot.candidates.orientations import NUM_ORIENTATIONS, orientation_matrices
+from placebot.physics.config import PhysicsConfig
+from placebot.physics.world import Body, PhysicsWorld
+from placebot.shapes.base import Shape
+
+log = logging.getLogger(__name__)
+
+FAR_M = 1.0
+
+
+@dataclass(frozen=True)
+class CandidateSet:
+    """Candidates of one pair and split. Arrays over all ``num_locations x 18`` draws, in
+    order location-major; ``poses`` and ``collision_free`` select the kept ones."""
+
+    locations: np.ndarray  # (L,3) drawn locations of the placing point [m], area frame
+    start_poses: np.ndarray  # (L*18,4,4) T_area_object as drawn
+    collision_free: np.ndarray  # (L*18,) bool
+    poses: np.ndarray  # (K,4,4) T_area_object after lowering, K = collision_free.sum()
+    location_index: np.ndarray  # (K,) int
+    orientation_index: np.ndarray  # (K,) int
+    supported: np.ndarray  # (K,) bool: lowering found a support below
+
+    @property
+    def num_drawn(self) -> int:
+        return len(self.start_poses)
+
+
+def placing_region(obj: Shape, area: Shape, config: CandidateConfig) -> np.ndarray:
+    """The box (2,3) [m] the locations are drawn in."""
+    lo, hi = area.bounds.copy()
+    diag = float(np.linalg.norm(obj.bounds[1] - obj.bounds[0]))
+    hi[2] += config.headroom_factor * diag
+    return np.stack([lo, hi])
+
+
+def draw_locations(obj: Shape, area: Shape, config: CandidateConfig, rng: np.random.Generator) -> np.ndarray:
+    """``num_locations`` uniform locations (L,3) in the placing region."""
+    lo, hi = placing_region(obj, area, config)
+    return lo + rng.random((config.num_locations, 3)) * (hi - lo)
+
+
+def start_poses(obj: Shape, locations: np.ndarray) -> np.ndarray:
+    """Every location x orientation as ``T_area_object`` with the bbox centre at the location."""
+    Rs = orientation_matrices()
+    verts = np.concatenate([p.vertices for p in obj.parts])
+    out = np.repeat(np.eye(4)[None], len(locations) * NUM_ORIENTATIONS, axis=0)
+    for j, R in enumerate(Rs):
+        rv = verts @ R.T
+        centre = (rv.min(axis=0) + rv.max(axis=0)) / 2.0
+        idx = np.arange(len(locations)) * NUM_ORIENTATIONS + j
+        out[idx, :3, :3] = R
+        out[idx, :3, 3] = locations - centre
+    return out
+
+
+def _lower(world: PhysicsWorld, ob: Body, ab: Body, T0: np.ndarray, z_floor: float, cfg: CandidateConfig) -> tuple[np.ndarray, bool]:
+    """Lower the object from ``T0`` along -z to ``contact_gap_m`` above the first support.
+
+    Conservative advancement: a vertical drop of d cannot make two bodies at distance d
+    intersect. Where the distance stays small but the object can still pass (a wire beside
+    it), it advances by ``min_drop_step_m``, which is thinner than any part, and checks.
+    """
+    T = T0.copy()
+    gap = cfg.contact_gap_m
+
+    def dist_at(z: float) -> float:
+        Tz = T.copy()
+        Tz[2, 3] = z
+        world.set_pose(ob, Tz)
+        return world.min_distance(ob, ab, FAR_M)
+
+    z = T0[2, 3]
+    d = dist_at(z)
+    for _ in range(cfg.max_lowering_iterations):
+        if z < z_floor:
+            return T0.copy(), False
+        step = max(d - gap, cfg.min_drop_step_m) if np.isfinite(d) else FAR_M / 2
+        z_new = z - step
+        d_new = dist_at(z_new)
+        if d_new >= 0.0:
+            z, d = z_new, d_new
+            continue
+        # the support is between z_new and z: bisect for the first contact
+        lo, hi = z_new, z
+        while hi - lo > cfg.search_tol_m:
+            mid = (lo + hi) / 2.0
+            if dist_at(mid) >= 0.0:
+                hi = mid
+            else:
+                lo = mid
+        # back off until the gap holds (a vertical back-off of g opens at least... g * |n_z|)
+        z_c = hi
+        z_final = z_c + gap
+        if z_final > z:
+            z_final = z
+        T[2, 3] = z_final
+        return T, True
+    T[2, 3] = z
+    return T, True
+
+
+def generate_candidates(
+    obj: Shape,
+    area: Shape,
+    seed: int,
+    config: CandidateConfig | None = None,
+    physics: PhysicsConfig | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> CandidateSet:
+    """Draw, collision-check and lower the candidates of ``obj`` in ``area``; same seed, same set."""
+    cfg = config or CandidateConfig()
+    rng = np.random.default_rng(seed)
+    locations = draw_locations(obj, area, cfg, rng)
+    starts = start_poses(obj, locations)
+    n = len(starts)
+    free = np.zeros(n, dtype=bool)
+    kept, supported = [], []
+    verts = np.concatenate([p.vertices for p in obj.parts])
+    with PhysicsWorld(physics) as world:
+        ab = world.add_static(area)
+        ob = world.add_dynamic(obj)
+        for i, T0 in enumerate(starts):
+            if progress is not None and i > 0 and i % NUM_ORIENTATIONS == 0:
+                progress(NUM_ORIENTATIONS)
+            world.set_pose(ob, T0)
+            if world.min_distance(ob, ab, FAR_M) < 0.0:
+                continue
+            free[i] = True
+            low_z = float((verts @ T0[:3, :3].T)[:, 2].min() + T0[2, 3])
+            # stop lowering when the object is wholly below the area: nothing can hold it
+            z_floor = T0[2, 3] - (low_z - area.bounds[0, 2]) - 0.01
+            T, ok = _lower(world, ob, ab, T0, z_floor, cfg)
+            kept.append(T)
+            supported.append(ok)
+        if progress is not None and n:
+            progress(NUM_ORIENTATIONS)
+    idx = np.flatnonzero(free)
+    poses = np.stack(kept) if kept else np.zeros((0, 4, 4))
+    return CandidateSet(
+        locations=locations,
+        start_poses=starts,
+        collision_free=free,
+        poses=poses,
+        location_index=idx // NUM_ORIENTATIONS,
+        orientation_index=idx % NUM_ORIENTATIONS,
+        supported=np.asarray(supported, dtype=bool),
+    )

@@ -1,0 +1,1 @@
+"""The ``placebot`` command line."""

@@ -1,0 +1,40 @@
+"""``placebot dataset build``."""
+
+from __future__ import annotations
+
+import argparse
+
+from placebot.cli.base import Command
+from placebot.dataset.build import build_dataset
+from placebot.dataset.pairs import parse_pairs, parse_splits
+
+
+class DatasetCommand(Command):
+    name = "dataset"
+    help = "build the study's labelled dataset"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build}")
+        b = sub.add_parser("build", help="candidates and physics labels per pair and split")
+        b.add_argument("--out", required=True, help="output folder")
+        b.add_argument("--pairs", default=None, help="comma-separated OBJECT:AREA pairs (default: all 27)")
+        b.add_argument("--split", default="both", help="train, test or both (default both)")
+        b.add_argument("--seed", type=int, default=0, help="build seed (default 0)")
+        b.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+        b.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+    def run(self, args: argparse.Namespace) -> int:
+        pairs = parse_pairs(args.pairs)
+        splits = parse_splits(args.split)
+        summary = build_dataset(
+            args.out, pairs, splits, seed=args.seed, workers=args.workers, show_progress=not args.no_progress
+        )
+        t = summary["totals"]
+        print(
+            f"{len(summary['pairs'])} pair files in {args.out}: {t['candidates']} candidates, "
+            f"{t['collision_free']} collision-free, {t['stable']} stable, {t['valid']} valid "
+            f"({summary['run']['built']} built, {summary['run']['skipped']} skipped, {summary['run']['wall_s']:.1f} s)"
+        )
+        for f in summary["failures"]:
+            print(f"no valid placement: {f['pair']} ({f['split']}): {f['why']}")
+        return 1 if summary["failures"] else 0

@@ -1,0 +1,53 @@
+"""Entry point of the ``placebot`` console script: a registry of commands."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+
+from placebot import __version__
+from placebot.cli.base import Command
+from placebot.cli.dataset_cmd import DatasetCommand
+from placebot.cli.demo_cmd import DemoCommand
+from placebot.cli.shapes_cmd import ShapesCommand
+from placebot.errors import PlacebotError
+
+COMMANDS: tuple[Command, ...] = (ShapesCommand(), DatasetCommand(), DemoCommand())
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="placebot", description="Learning to place new objects.")
+    parser.add_argument("--version", action="version", version=f"placebot {__version__}")
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="{" + ",".join(c.name for c in COMMANDS) + "}")
+    for cmd in COMMANDS:
+        p = sub.add_parser(cmd.name, help=cmd.help, description=cmd.help)
+        cmd.add_arguments(p)
+        p.set_defaults(_command=cmd)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+    )
+    try:
+        return int(args._command.run(args))
+    except PlacebotError as exc:
+        print(f"placebot: error: {exc}", file=sys.stderr)
+        return 2
+    except PermissionError as exc:
+        print(f"placebot: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("placebot: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

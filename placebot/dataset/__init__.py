@@ -1,0 +1,1 @@
+"""The study's dataset: candidates per pair and split, labelled by simulation and rules."""

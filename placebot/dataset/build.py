@@ -1,0 +1,196 @@
+"""Build the dataset: one ``.npz`` per pair and split, plus ``summary.json`` and ``summary.md``.
+
+Jobs (pair x split) run in worker processes, all cores by default; each job's result depends
+only on the pair, split, seed and settings, never on the number of workers. A file already
+built with the same inputs (same digest) is skipped. Every file is written atomically.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import multiprocessing as mp
+import os
+import queue
+import time
+from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from placebot.dataset.errors import DatasetError
+from placebot.dataset.label import LabelSettings, job_digest, label_pair
+from placebot.dataset.pairs import Pair
+from placebot.io.atomic import check_writable_dir, write_json_atomic, write_npz_atomic, write_text_atomic
+
+log = logging.getLogger(__name__)
+
+PAPER_KEPT = (37655, 48600)
+
+
+@dataclass(frozen=True)
+class Job:
+    pair: Pair
+    split: str
+
+    @property
+    def filename(self) -> str:
+        return f"{self.pair.stem}__{self.split}.npz"
+
+
+def read_digest(path: Path) -> str | None:
+    """The digest stored in a built file, or None if it is missing or unreadable."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return str(z["digest"])
+    except (OSError, KeyError, ValueError, EOFError):
+        return None
+
+
+def read_stats(path: Path) -> dict[str, Any]:
+    with np.load(path, allow_pickle=False) as z:
+        return json.loads(str(z["stats_json"]))
+
+
+class _QueueReporter:
+    """Progress from a worker process to the parent, through a managed queue."""
+
+    def __init__(self, q: Any) -> None:
+        self.q = q
+
+    def __call__(self, phase: str, k: int) -> None:
+        self.q.put((phase, k))
+
+
+def _run_job(
+    job: Job, seed: int, settings: LabelSettings, out: str, digest: str, report: Callable[[str, int], None] | None
+) -> dict[str, Any]:
+    arrays, stats = label_pair(job.pair, job.split, seed, settings, report)
+    stats["file"] = job.filename
+    write_npz_atomic(
+        Path(out) / job.filename,
+        digest=np.array(digest),
+        stats_json=np.array(json.dumps(stats)),
+        **arrays,
+    )
+    return stats
+
+
+def build_dataset(
+    out: str | Path,
+    pairs: Sequence[Pair],
+    splits: Sequence[str],
+    seed: int = 0,
+    workers: int | None = None,
+    settings: LabelSettings | None = None,
+    show_progress: bool = True,
+) -> dict[str, Any]:
+    """Build (or complete) the dataset in ``out``; returns the summary."""
+    st = settings or LabelSettings()
+    out_dir = check_writable_dir(out)
+    nworkers = workers or os.cpu_count() or 1
+    if nworkers < 1:
+        raise DatasetError(f"workers must be >= 1, got {workers}")
+    jobs = [Job(p, s) for p in pairs for s in splits]
+    digests = {j: job_digest(j.pair, j.split, seed, st) for j in jobs}
+    todo = [j for j in jobs if read_digest(out_dir / j.filename) != digests[j]]
+    skipped = len(jobs) - len(todo)
+    if skipped:
+        log.info("%d of %d pair files already built with the same inputs; skipping them", skipped, len(jobs))
+    per_job = st.candidates.num_locations * 18
+    bar = tqdm(
+        total=len(todo) * per_job,
+        unit="placement",
+        desc=f"labelling {len(todo)} pair files",
+        disable=not show_progress,
+        dynamic_ncols=True,
+    )
+    t0 = time.perf_counter()
+    results: dict[Job, dict[str, Any]] = {}
+
+    def on_progress(phase: str, k: int) -> None:
+        if phase == "simulation_total":
+            bar.total += k
+            bar.refresh()
+        else:
+            bar.update(k)
+
+    try:
+        if nworkers == 1 or len(todo) <= 1:
+            for j in todo:
+                bar.set_postfix_str(f"{j.pair.key} {j.split}")
+                results[j] = _run_job(j, seed, st, str(out_dir), digests[j], on_progress)
+        else:
+            ctx = mp.get_context("spawn")
+            with ctx.Manager() as manager:
+                q = manager.Queue()
+                with ProcessPoolExecutor(max_workers=min(nworkers, len(todo)), mp_context=ctx) as pool:
+                    report = _QueueReporter(q)
+                    futures = {pool.submit(_run_job, j, seed, st, str(out_dir), digests[j], report): j for j in todo}
+                    pending = set(futures)
+                    while pending:
+                        done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
+                        while True:
+                            try:
+                                on_progress(*q.get_nowait())
+                            except queue.Empty:
+                                break
+                        for f in done:
+                            j = futures[f]
+                            results[j] = f.result()
+                            bar.set_postfix_str(f"{j.pair.key} {j.split}")
+    finally:
+        bar.close()
+    wall = time.perf_counter() - t0
+    rows = []
+    for j in jobs:
+        rows.append(results[j] if j in results else read_stats(out_dir / j.filename))
+    summary = make_summary(rows, seed, st, wall_s=wall, built=len(todo), skipped=skipped, workers=nworkers)
+    write_json_atomic(out_dir / "summary.json", summary)
+    write_text_atomic(out_dir / "summary.md", summary_markdown(summary))
+    return summary
+
+
+def make_summary(rows: list[dict[str, Any]], seed: int, settings: LabelSettings, **run: Any) -> dict[str, Any]:
+    totals = {k: int(sum(r[k] for r in rows)) for k in ("candidates", "collision_free", "stable", "valid")}
+    failures = [
+        {"pair": r["pair"], "split": r["split"], "why": r["failure"]} for r in rows if r.get("valid", 0) == 0
+    ]
+    return {
+        "seed": seed,
+        "settings": settings.to_json(),
+        "run": run,
+        "totals": totals,
+        "paper": {"collision_free": PAPER_KEPT[0], "candidates": PAPER_KEPT[1]},
+        "failures": failures,
+        "pairs": rows,
+    }
+
+
+def summary_markdown(summary: dict[str, Any]) -> str:
+    t = summary["totals"]
+    lines = [
+        "# Dataset summary",
+        "",
+        f"Seed {summary['seed']}. Kept {t['collision_free']} collision-free of {t['candidates']} candidates "
+        f"(paper: {PAPER_KEPT[0]} of {PAPER_KEPT[1]}); {t['stable']} stable, {t['valid']} valid.",
+        "",
+        "| pair | split | candidates | collision-free | stable | valid | valid % of free | rule |",
+        "|---|---|---:|---:|---:|---:|---:|---|",
+    ]
+    for r in summary["pairs"]:
+        pct = 100.0 * r["valid"] / r["collision_free"] if r["collision_free"] else 0.0
+        lines.append(
+            f"| {r['pair']} | {r['split']} | {r['candidates']} | {r['collision_free']} | {r['stable']} | "
+            f"{r['valid']} | {pct:.1f} | {r['rule']} |"
+        )
+    if summary["failures"]:
+        lines += ["", "## Pairs without a valid placement", ""]
+        lines += [f"- {f['pair']} ({f['split']}): {f['why']}" for f in summary["failures"]]
+    else:
+        lines += ["", "Every pair has at least one valid placement in each split."]
+    return "\n".join(lines) + "\n"

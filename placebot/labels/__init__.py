@@ -1,0 +1,1 @@
+"""Labels of placements: stable (simulation), preferred (declarative rules), valid = both."""

@@ -1,0 +1,108 @@
+"""Typed, validated settings of the rigid-body simulation and of the stability judgement.
+
+Defaults and why:
+- ``time_step_s`` 1/480 s and 50 solver iterations: thin parts (a 1.2 mm disc, 3 mm rack
+  wires) rest without jitter or tunnelling at this step.
+- ``friction`` 0.5 for every contact (ceramic, glass, steel or plastic on coated wire, wood or
+  plastic is 0.3-0.6); no rolling or spinning friction, no restitution, no damping: the
+  object only loses energy through contact, as real objects do.
+- ``collision_margin_m`` 0.2 mm: Bullet inflates convex hulls by their margin; a small margin
+  keeps contact 0.4 mm off the true surfaces (rest heights are checked in the tests).
+- Stability (paper, Simulation): simulate until the kinetic energy settles, i.e. its change
+  per check interval stays below ``energy_delta_j_per_kg`` (per kg of the object, so one
+  threshold serves a 15 g disc and a 0.6 kg plate) for ``settle_window_s`` and the object is
+  slower than ``settle_speed_m_s``, or until ``max_time_s``; then the placement is stable when
+  the rest pose is within ``translation_tol_m`` and ``rotation_tol_deg`` of the initial pose.
+  The paper thresholds ``|T_s - T_0|^2 + |R_s - R_0|^2 < delta_s``; we keep the two terms
+  apart so that each has a unit: 2 cm and 15 degrees by default.
+- A placement that already moved ``abort_factor`` times a tolerance is unstable; its
+  simulation stops there.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+
+from placebot.physics.errors import PhysicsConfigError
+
+
+def _check_positive(obj: object, *names: str) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+            raise PhysicsConfigError(f"{type(obj).__name__}.{n} must be a positive finite number, got {v!r}")
+
+
+def _check_nonnegative(obj: object, *names: str) -> None:
+    for n in names:
+        v = getattr(obj, n)
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            raise PhysicsConfigError(f"{type(obj).__name__}.{n} must be a finite number >= 0, got {v!r}")
+
+
+@dataclass(frozen=True)
+class PhysicsConfig:
+    """Settings of one PyBullet world."""
+
+    time_step_s: float = 1.0 / 480.0
+    solver_iterations: int = 50
+    gravity_m_s2: float = 9.81
+    friction: float = 0.5
+    rolling_friction: float = 0.0
+    spinning_friction: float = 0.0
+    restitution: float = 0.0
+    linear_damping: float = 0.0
+    angular_damping: float = 0.0
+    collision_margin_m: float = 0.0002
+
+    def __post_init__(self) -> None:
+        _check_positive(self, "time_step_s", "gravity_m_s2")
+        _check_nonnegative(
+            self, "friction", "rolling_friction", "spinning_friction", "restitution",
+            "linear_damping", "angular_damping", "collision_margin_m",
+        )
+        if not isinstance(self.solver_iterations, int) or self.solver_iterations < 1:
+            raise PhysicsConfigError(f"PhysicsConfig.solver_iterations must be an integer >= 1, got {self.solver_iterations!r}")
+        if self.time_step_s > 0.01:
+            raise PhysicsConfigError(f"PhysicsConfig.time_step_s {self.time_step_s} s is too coarse; accepted: <= 0.01 s")
+        if self.restitution > 1:
+            raise PhysicsConfigError(f"PhysicsConfig.restitution must be in [0, 1], got {self.restitution}")
+
+
+@dataclass(frozen=True)
+class StabilityConfig:
+    """How a placement is simulated and judged stable."""
+
+    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
+    max_time_s: float = 3.0
+    min_time_s: float = 0.3
+    settle_window_s: float = 0.25
+    check_every_steps: int = 4
+    energy_delta_j_per_kg: float = 1e-6
+    settle_speed_m_s: float = 0.01
+    translation_tol_m: float = 0.02
+    rotation_tol_deg: float = 15.0
+    abort_factor: float = 3.0
+    batch_size: int = 32
+
+    def __post_init__(self) -> None:
+        _check_positive(
+            self, "max_time_s", "min_time_s", "settle_window_s", "energy_delta_j_per_kg",
+            "settle_speed_m_s", "translation_tol_m", "rotation_tol_deg",
+        )
+        if self.min_time_s > self.max_time_s:
+            raise PhysicsConfigError(
+                f"StabilityConfig.min_time_s ({self.min_time_s}) must not exceed max_time_s ({self.max_time_s})"
+            )
+        if self.abort_factor < 1:
+            raise PhysicsConfigError(f"StabilityConfig.abort_factor must be >= 1, got {self.abort_factor}")
+        for n in ("check_every_steps", "batch_size"):
+            v = getattr(self, n)
+            if not isinstance(v, int) or v < 1:
+                raise PhysicsConfigError(f"StabilityConfig.{n} must be an integer >= 1, got {v!r}")
+
+    def to_json(self) -> dict:
+        out = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "physics"}
+        out["physics"] = {f.name: getattr(self.physics, f.name) for f in fields(self.physics)}
+        return out

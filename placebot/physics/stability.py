@@ -1,0 +1,166 @@
+"""Stability of placements by rigid-body simulation (paper: Simulation).
+
+The object is released at rest at ``T_area_object`` above the static area, under gravity,
+and stepped until its kinetic energy settles or a time cap; the placement is stable when the
+rest pose is close to the initial pose (thresholds in :class:`StabilityConfig`).
+
+Placements are simulated in batches: ``batch_size`` copies of the object share one world with
+the area, and collision filtering lets each copy touch only the area, never another copy, so
+each placement's motion is the same as alone (each copy is its own simulation island; the
+tests check that a batched result equals the lone one). Deterministic: same inputs, same
+outputs.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from placebot.geometry.transforms import rotation_angle, validate_pose
+from placebot.physics.config import StabilityConfig
+from placebot.physics.errors import PhysicsError
+from placebot.physics.world import Body, PhysicsWorld
+from placebot.shapes.base import Shape
+
+log = logging.getLogger(__name__)
+
+AREA_GROUP = 1
+OBJECT_GROUP = 2
+
+
+@dataclass(frozen=True)
+class StabilityResult:
+    """Outcome of simulating N placements (arrays of length N)."""
+
+    rest_poses: np.ndarray  # (N,4,4) T_area_object at rest (or where the simulation stopped)
+    translation_m: np.ndarray  # (N,) |t_rest - t_0| of the model origin [m]
+    rotation_rad: np.ndarray  # (N,) angle of R_0^T R_rest [rad]
+    stable: np.ndarray  # (N,) bool
+    settled: np.ndarray  # (N,) bool: kinetic energy settled before the time cap
+    sim_time_s: np.ndarray  # (N,) simulated time [s]
+
+    def __len__(self) -> int:
+        return len(self.stable)
+
+
+def _check_poses(T_area_object: np.ndarray) -> np.ndarray:
+    T = np.asarray(T_area_object, dtype=float)
+    if T.ndim == 2:
+        T = T[None]
+    if T.ndim != 3 or T.shape[1:] != (4, 4):
+        raise PhysicsError(f"placements must have shape (N,4,4) or (4,4), got {T.shape}")
+    for i, Ti in enumerate(T):
+        validate_pose(Ti, f"placement {i}")
+    return T
+
+
+def simulate_placements(
+    obj: Shape,
+    area: Shape,
+    T_area_object: np.ndarray,
+    config: StabilityConfig | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> StabilityResult:
+    """Simulate each placement (N,4,4) of ``obj`` in ``area`` and judge its stability.
+
+    ``progress(k)`` is called with the number of placements finished since the last call.
+    """
+    cfg = config or StabilityConfig()
+    poses = _check_poses(T_area_object)
+    n = len(poses)
+    rest = np.repeat(np.eye(4)[None], n, axis=0)
+    trans = np.zeros(n)
+    rot = np.zeros(n)
+    stable = np.zeros(n, dtype=bool)
+    settled = np.zeros(n, dtype=bool)
+    sim_time = np.zeros(n)
+    if n == 0:
+        return StabilityResult(rest, trans, rot, stable, settled, sim_time)
+
+    dt = cfg.physics.time_step_s
+    steps_per_check = cfg.check_every_steps
+    check_dt = dt * steps_per_check
+    max_checks = int(np.ceil(cfg.max_time_s / check_dt))
+    min_checks = int(np.ceil(cfg.min_time_s / check_dt))
+    window_checks = max(1, int(np.ceil(cfg.settle_window_s / check_dt)))
+    rot_tol = np.deg2rad(cfg.rotation_tol_deg)
+    e_tol = cfg.energy_delta_j_per_kg * obj.mass_kg
+    v_tol = cfg.settle_speed_m_s
+    inertia = obj.inertia_kg_m2
+    mass = obj.mass_kg
+    park = np.eye(4)
+
+    with PhysicsWorld(cfg.physics) as world:
+        area_body = world.add_static(area)
+        world.set_collision_group(area_body, AREA_GROUP, OBJECT_GROUP)
+        slots: list[Body] = []
+        for k in range(min(cfg.batch_size, n)):
+            park = np.eye(4)
+            park[:3, 3] = (1000.0 + 10.0 * k, 1000.0, 1000.0)
+            b = world.add_dynamic(obj, park)
+            world.set_collision_group(b, OBJECT_GROUP, AREA_GROUP)
+            slots.append(b)
+        # per-slot state
+        slot_item = [-1] * len(slots)
+        slot_checks = [0] * len(slots)
+        slot_energy = [0.0] * len(slots)
+        slot_calm = [0] * len(slots)
+        next_item = 0
+
+        def load(s: int) -> None:
+            nonlocal next_item
+            if next_item < n:
+                slot_item[s] = next_item
+                world.set_pose(slots[s], poses[next_item])
+                next_item += 1
+            else:
+                slot_item[s] = -1
+                parked = np.eye(4)
+                parked[:3, 3] = (1000.0 + 10.0 * s, 1000.0, 1000.0)
+                world.set_pose(slots[s], parked)
+                # parked copies are frozen: no gravity work wasted on them
+                world.set_collision_group(slots[s], 0, 0)
+            slot_checks[s] = 0
+            slot_energy[s] = 0.0
+            slot_calm[s] = 0
+
+        for s in range(len(slots)):
+            load(s)
+
+        while any(i >= 0 for i in slot_item):
+            for _ in range(steps_per_check):
+                world.step()
+            finished = 0
+            for s, body in enumerate(slots):
+                i = slot_item[s]
+                if i < 0:
+                    continue
+                slot_checks[s] += 1
+                T = world.pose(body)
+                v, w = world.velocity(body)
+                w_model = T[:3, :3].T @ w
+                energy = 0.5 * mass * float(v @ v) + 0.5 * float(w_model @ inertia @ w_model)
+                d_energy = abs(energy - slot_energy[s])
+                slot_energy[s] = energy
+                t_err = float(np.linalg.norm(T[:3, 3] - poses[i][:3, 3]))
+                r_err = float(rotation_angle(poses[i][:3, :3], T[:3, :3]))
+                calm = d_energy < e_tol and float(np.linalg.norm(v)) < v_tol
+                slot_calm[s] = slot_calm[s] + 1 if calm else 0
+                done_settled = slot_checks[s] >= min_checks and slot_calm[s] >= window_checks
+                aborted = t_err > cfg.abort_factor * cfg.translation_tol_m or r_err > cfg.abort_factor * rot_tol
+                capped = slot_checks[s] >= max_checks
+                if done_settled or aborted or capped:
+                    rest[i] = T
+                    trans[i] = t_err
+                    rot[i] = r_err
+                    settled[i] = done_settled
+                    stable[i] = (not aborted) and t_err <= cfg.translation_tol_m and r_err <= rot_tol
+                    sim_time[i] = slot_checks[s] * check_dt
+                    finished += 1
+                    load(s)
+            if progress is not None and finished:
+                progress(finished)
+    return StabilityResult(rest, trans, rot, stable, settled, sim_time)

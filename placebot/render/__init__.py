@@ -1,0 +1,1 @@
+"""Headless pictures of placements (PyBullet's TinyRenderer, no display needed)."""
