@@ -68,8 +68,8 @@ class _QueueReporter:
 
 def _run_job(
     job: Job, seed: int, settings: LabelSettings, out: str, digest: str, report: Callable[[str, int], None] | None
-) -> dict[str, Any]:
-    arrays, stats = label_pair(job.pair, job.split, seed, settings, report)
+) -> tuple[dict[str, Any], dict[str, float]]:
+    arrays, stats, timings = label_pair(job.pair, job.split, seed, settings, report)
     stats["file"] = job.filename
     write_npz_atomic(
         Path(out) / job.filename,
@@ -77,7 +77,7 @@ def _run_job(
         stats_json=np.array(json.dumps(stats)),
         **arrays,
     )
-    return stats
+    return stats, timings
 
 
 def build_dataset(
@@ -111,6 +111,7 @@ def build_dataset(
     )
     t0 = time.perf_counter()
     results: dict[Job, dict[str, Any]] = {}
+    timings: dict[Job, dict[str, float]] = {}
 
     def on_progress(phase: str, k: int) -> None:
         if phase == "simulation_total":
@@ -123,7 +124,7 @@ def build_dataset(
         if nworkers == 1 or len(todo) <= 1:
             for j in todo:
                 bar.set_postfix_str(f"{j.pair.key} {j.split}")
-                results[j] = _run_job(j, seed, st, str(out_dir), digests[j], on_progress)
+                results[j], timings[j] = _run_job(j, seed, st, str(out_dir), digests[j], on_progress)
         else:
             ctx = mp.get_context("spawn")
             with ctx.Manager() as manager:
@@ -141,7 +142,7 @@ def build_dataset(
                                 break
                         for f in done:
                             j = futures[f]
-                            results[j] = f.result()
+                            results[j], timings[j] = f.result()
                             bar.set_postfix_str(f"{j.pair.key} {j.split}")
     finally:
         bar.close()
@@ -149,13 +150,27 @@ def build_dataset(
     rows = []
     for j in jobs:
         rows.append(results[j] if j in results else read_stats(out_dir / j.filename))
-    summary = make_summary(rows, seed, st, wall_s=wall, built=len(todo), skipped=skipped, workers=nworkers)
+    summary = make_summary(rows, seed, st)
     write_json_atomic(out_dir / "summary.json", summary)
     write_text_atomic(out_dir / "summary.md", summary_markdown(summary))
-    return summary
+    simulated = sum(t["simulated"] for t in timings.values())
+    sim_s = sum(t["simulation_s"] for t in timings.values())
+    run = {
+        "wall_s": wall,
+        "built": len(todo),
+        "skipped": skipped,
+        "workers": nworkers,
+        "simulated_placements": simulated,
+        "simulation_cpu_s": sim_s,
+        "placements_per_cpu_s": simulated / sim_s if sim_s > 0 else None,
+        "jobs": {f"{j.pair.key}|{j.split}": t for j, t in timings.items()},
+    }
+    write_json_atomic(out_dir / "build_log.json", run)
+    return summary | {"run": run}
 
 
-def make_summary(rows: list[dict[str, Any]], seed: int, settings: LabelSettings, **run: Any) -> dict[str, Any]:
+def make_summary(rows: list[dict[str, Any]], seed: int, settings: LabelSettings) -> dict[str, Any]:
+    """Per-pair counts and totals; depends only on the labels (timings are in build_log.json)."""
     totals = {k: int(sum(r[k] for r in rows)) for k in ("candidates", "collision_free", "stable", "valid")}
     failures = [
         {"pair": r["pair"], "split": r["split"], "why": r["failure"]} for r in rows if r.get("valid", 0) == 0
@@ -163,7 +178,6 @@ def make_summary(rows: list[dict[str, Any]], seed: int, settings: LabelSettings,
     return {
         "seed": seed,
         "settings": settings.to_json(),
-        "run": run,
         "totals": totals,
         "paper": {"collision_free": PAPER_KEPT[0], "candidates": PAPER_KEPT[1]},
         "failures": failures,

@@ -67,8 +67,10 @@ def label_pair(
     seed: int,
     settings: LabelSettings | None = None,
     progress: Callable[[str, int], None] | None = None,
-) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
-    """Candidates and labels of ``pair`` in ``split``; returns (arrays, statistics).
+) -> tuple[dict[str, np.ndarray], dict[str, Any], dict[str, float]]:
+    """Candidates and labels of ``pair`` in ``split``; returns (arrays, statistics, timings [s]).
+
+    Arrays and statistics depend only on the inputs; timings are kept apart.
 
     ``progress(phase, k)`` reports ``k`` more candidates drawn (phase ``"candidates"``) or
     simulated (phase ``"simulation"``).
@@ -116,8 +118,6 @@ def label_pair(
         "preferred_and_stable": int(valid.sum()),
         "preferred": int(pref.sum()),
         "valid": int(valid.sum()),
-        "candidates_s": round(t1 - t0, 3),
-        "simulation_s": round(t2 - t1, 3),
         "rule": rule_for(pair.object, pair.area).describe() if rule_for(pair.object, pair.area) else "stable",
     }
     if stats["valid"] == 0:
@@ -128,4 +128,5 @@ def label_pair(
         else:
             why = f"{stats['stable']} stable candidates, none preferred ({stats['rule']})"
         stats["failure"] = why
-    return arrays, stats
+    timings = {"candidates_s": t1 - t0, "simulation_s": t2 - t1, "simulated": int(len(cands.poses))}
+    return arrays, stats, timings

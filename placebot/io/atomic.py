@@ -7,6 +7,7 @@ import io
 import json
 import os
 import tempfile
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -40,11 +41,24 @@ def write_json_atomic(path: str | Path, obj: Any) -> Path:
     return write_text_atomic(path, json.dumps(obj, indent=2, sort_keys=False) + "\n")
 
 
-def write_npz_atomic(path: str | Path, **arrays: np.ndarray) -> Path:
-    """``np.savez_compressed`` to ``path`` atomically."""
+def npz_bytes(**arrays: np.ndarray) -> bytes:
+    """A compressed ``.npz`` (readable by ``np.load``) whose bytes depend only on the arrays:
+    unlike ``np.savez_compressed`` it stamps every member with a fixed date, so the same
+    arrays give the same file."""
     buf = io.BytesIO()
-    np.savez_compressed(buf, **arrays)
-    return write_bytes_atomic(path, buf.getvalue())
+    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+        for name, arr in arrays.items():
+            info = zipfile.ZipInfo(f"{name}.npy", date_time=(1980, 1, 1, 0, 0, 0))
+            info.compress_type = zipfile.ZIP_DEFLATED
+            member = io.BytesIO()
+            np.lib.format.write_array(member, np.asanyarray(arr), allow_pickle=False)
+            zf.writestr(info, member.getvalue())
+    return buf.getvalue()
+
+
+def write_npz_atomic(path: str | Path, **arrays: np.ndarray) -> Path:
+    """Write arrays as a deterministic compressed ``.npz`` to ``path`` atomically."""
+    return write_bytes_atomic(path, npz_bytes(**arrays))
 
 
 def check_writable_dir(path: str | Path) -> Path:

@@ -48,10 +48,10 @@ class StabilityResult:
 
 def _check_poses(T_area_object: np.ndarray) -> np.ndarray:
     T = np.asarray(T_area_object, dtype=float)
+    if T.ndim not in (2, 3) or T.shape[-2:] != (4, 4):
+        raise PhysicsError(f"placements must have shape (N,4,4) or (4,4), got {T.shape}")
     if T.ndim == 2:
         T = T[None]
-    if T.ndim != 3 or T.shape[1:] != (4, 4):
-        raise PhysicsError(f"placements must have shape (N,4,4) or (4,4), got {T.shape}")
     for i, Ti in enumerate(T):
         validate_pose(Ti, f"placement {i}")
     return T

@@ -1,0 +1,55 @@
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from placebot.cli.main import main
+from placebot.shapes.registry import AREA_NAMES, OBJECT_NAMES
+
+
+def test_shapes_list_json_names_exactly_as_the_spec(capsys):
+    assert main(["shapes", "list", "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["name"] for r in rows] == list(OBJECT_NAMES + AREA_NAMES)
+    assert [r["kind"] for r in rows] == ["object"] * 8 + ["area"] * 7
+    assert all(isinstance(r["params"], dict) and r["params"] for r in rows)
+    assert OBJECT_NAMES == ("plate", "mug", "martini", "bowl", "candy-cane", "disc", "spoon", "tuning-fork")
+    assert AREA_NAMES == ("rack-1", "rack-2", "rack-3", "flat", "pen-holder", "hook", "stemware-holder")
+
+
+def test_shapes_export(tmp_path, capsys):
+    assert main(["shapes", "export", "plate", "--out", str(tmp_path)]) == 0
+    meta = json.loads((tmp_path / "plate.json").read_text())
+    parts = sorted(tmp_path.glob("plate_part_*.obj"))
+    assert len(parts) == meta["num_parts"] == len(meta["files"]["parts"]) > 1
+    assert parts[0].name == "plate_part_00.obj"
+    assert meta["kind"] == "object" and meta["mass_kg"] > 0 and "grasp" in meta and "frame" in meta
+    assert meta["simulation"]["physics"]["friction"] == 0.5
+    import trimesh
+
+    surf = trimesh.load(tmp_path / "plate.obj", force="mesh", process=False)
+    assert surf.is_watertight
+    assert np.isclose(surf.volume * meta["density_kg_m3"], meta["mass_kg"], rtol=1e-6)
+    for p in parts:
+        assert trimesh.load(p, force="mesh").is_convex
+
+
+def test_unknown_name_exits_2_and_lists_valid(tmp_path, capsys):
+    assert main(["shapes", "export", "teapot", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "placebot: error: unknown shape name 'teapot'; valid names: 'plate', 'mug'" in err
+    assert "'stemware-holder', or a mesh file (.obj, .stl, .ply)" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_dataset_build_bad_pair_exits_2(tmp_path, capsys):
+    assert main(["dataset", "build", "--out", str(tmp_path / "d"), "--pairs", "plate:moon"]) == 2
+    assert "unknown pair 'plate:moon'" in capsys.readouterr().err
+    assert not (tmp_path / "d").exists()
+
+
+def test_console_script_runs():
+    r = subprocess.run([sys.executable, "-m", "placebot.cli.main", "--version"], capture_output=True, text=True)
+    assert r.returncode == 0 and "placebot 0.1.0" in r.stdout

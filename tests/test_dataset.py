@@ -1,0 +1,91 @@
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from placebot.candidates.config import CandidateConfig
+from placebot.dataset.build import build_dataset
+from placebot.dataset.errors import UnknownPairError, UnknownSplitError
+from placebot.dataset.label import LabelSettings, split_seed
+from placebot.dataset.pairs import STUDY_PAIRS, Pair, parse_pairs, parse_splits
+
+SMALL = LabelSettings(candidates=CandidateConfig(num_locations=4))
+PAIR = Pair("plate", "flat")
+
+
+def test_the_27_study_pairs():
+    assert len(STUDY_PAIRS) == 27
+    assert len(set(STUDY_PAIRS)) == 27
+    areas = {p.area for p in STUDY_PAIRS}
+    assert areas == {"rack-1", "rack-2", "rack-3", "flat", "pen-holder", "hook", "stemware-holder"}
+    assert sum(p.area == "flat" for p in STUDY_PAIRS) == 8
+
+
+def test_parse_pairs_and_splits():
+    assert parse_pairs("mug:flat,plate:rack-1") == (Pair("plate", "rack-1"), Pair("mug", "flat"))
+    assert parse_pairs(None) == STUDY_PAIRS
+    with pytest.raises(UnknownPairError, match=r"unknown pair 'plate:hook'; a pair is OBJECT:AREA, one of: plate:rack-1, mug:rack-1"):
+        parse_pairs("plate:hook")
+    assert parse_splits("both") == ("train", "test")
+    with pytest.raises(UnknownSplitError, match="unknown split 'dev'; valid: 'train', 'test', 'both'"):
+        parse_splits("dev")
+
+
+def test_split_seeds_differ_and_are_stable():
+    assert split_seed(0, PAIR, "train") != split_seed(0, PAIR, "test")
+    assert split_seed(0, PAIR, "train") == split_seed(0, PAIR, "train")
+    assert split_seed(1, PAIR, "train") != split_seed(0, PAIR, "train")
+
+
+def _files(d: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir()) if p.name != "build_log.json"}
+
+
+def test_build_writes_labels_skips_and_is_deterministic(tmp_path):
+    out = tmp_path / "ds"
+    s = build_dataset(out, [PAIR], ["train", "test"], seed=5, workers=1, settings=SMALL, show_progress=False)
+    assert s["run"]["built"] == 2
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["build_log.json", "plate__flat__test.npz", "plate__flat__train.npz", "summary.json", "summary.md"]
+    with np.load(out / "plate__flat__train.npz") as z:
+        n = len(z["poses"])
+        assert z["poses"].shape == (n, 4, 4) and z["rest_poses"].shape == (n, 4, 4)
+        for k in ("stable", "preferred", "valid"):
+            assert z[k].dtype == bool and z[k].shape == (n,)
+        assert np.array_equal(z["valid"], z["stable"] & z["preferred"])
+        assert z["valid"].any()
+    summary = json.loads((out / "summary.json").read_text())
+    row = summary["pairs"][0]
+    assert row["candidates"] == 4 * 18 and row["collision_free"] == n
+    assert "| plate:flat | train | 72 |" in (out / "summary.md").read_text()
+    first = _files(out)
+    # the same inputs again: nothing rebuilt, nothing changed
+    s2 = build_dataset(out, [PAIR], ["train", "test"], seed=5, workers=1, settings=SMALL, show_progress=False)
+    assert s2["run"]["built"] == 0 and s2["run"]["skipped"] == 2
+    assert _files(out) == first
+    # a fresh build with two worker processes gives the same bytes
+    out2 = tmp_path / "ds2"
+    build_dataset(out2, [PAIR], ["train", "test"], seed=5, workers=2, settings=SMALL, show_progress=False)
+    assert _files(out2) == first
+    # another seed rebuilds
+    s3 = build_dataset(out, [PAIR], ["train"], seed=6, workers=1, settings=SMALL, show_progress=False)
+    assert s3["run"]["built"] == 1
+    assert not list(out.glob("*.tmp")) and not list(out.glob(".*"))
+
+
+def test_corrupt_file_is_rebuilt(tmp_path):
+    out = tmp_path / "ds"
+    build_dataset(out, [PAIR], ["train"], seed=0, workers=1, settings=SMALL, show_progress=False)
+    good = (out / "plate__flat__train.npz").read_bytes()
+    (out / "plate__flat__train.npz").write_bytes(b"not a zip")
+    s = build_dataset(out, [PAIR], ["train"], seed=0, workers=1, settings=SMALL, show_progress=False)
+    assert s["run"]["built"] == 1
+    assert (out / "plate__flat__train.npz").read_bytes() == good
+
+
+def test_unwritable_output(tmp_path):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(PermissionError, match=r"output folder '.*file/sub' is not writable"):
+        build_dataset(blocker / "sub", [PAIR], ["train"], workers=1, settings=SMALL, show_progress=False)
