@@ -28,7 +28,7 @@ test: $(STAMP)
 	$(PY) -m pytest -q $(PYTEST_ARGS)
 
 bench: $(STAMP)
-	$(PY) bench/run.py
+	$(PY) bench/labeling.py
 
 clean:
 	rm -rf $(VENV) $(DEMO_OUT) .pytest_cache

@@ -42,3 +42,11 @@ def test_pair_without_rule_prefers_every_pose(test_box):
     flat = get_shape("flat", "area")
     assert rule_for("box", "flat") is None
     assert preferred(test_box, flat, np.stack([np.eye(4)] * 3)).all()
+
+
+def test_every_rule_refers_to_regions_the_area_has():
+    for (o, a), rule in PREFERENCE_RULES.items():
+        area = get_shape(a, "area")
+        for c in rule.conditions:
+            if isinstance(c, Inside):
+                assert c.region in area.regions, f"{o}:{a} needs region {c.region!r}"

@@ -14,7 +14,7 @@ class DatasetCommand(Command):
     help = "build the study's labelled dataset"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build}")
+        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build,crosscheck}")
         b = sub.add_parser("build", help="candidates and physics labels per pair and split")
         b.add_argument("--out", required=True, help="output folder")
         b.add_argument("--pairs", default=None, help="comma-separated OBJECT:AREA pairs (default: all 27)")
@@ -22,8 +22,23 @@ class DatasetCommand(Command):
         b.add_argument("--seed", type=int, default=0, help="build seed (default 0)")
         b.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
         b.add_argument("--no-progress", action="store_true", help="no progress bar")
+        c = sub.add_parser("crosscheck", help="re-simulate a sample of the labels in MuJoCo and report agreement")
+        c.add_argument("--data", required=True, help="a built dataset folder")
+        c.add_argument("--pairs", default=None, help="comma-separated OBJECT:AREA pairs (default: all 27)")
+        c.add_argument("--split", default="both", help="train, test or both (default both)")
+        c.add_argument("--per-class", type=int, default=10, help="stable and unstable placements per file (default 10)")
+        c.add_argument("--seed", type=int, default=0)
+        c.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     def run(self, args: argparse.Namespace) -> int:
+        if args.dataset_cmd == "crosscheck":
+            from placebot.dataset.crosscheck import crosscheck
+
+            r = crosscheck(args.data, parse_pairs(args.pairs), parse_splits(args.split), args.per_class, args.seed,
+                           show_progress=not args.no_progress)
+            print(f"{r['agree']} of {r['checked']} placements agree between PyBullet and MuJoCo "
+                  f"({100 * (r['agreement'] or 0):.1f} %); report: {args.data}/crosscheck.md")
+            return 0
         pairs = parse_pairs(args.pairs)
         splits = parse_splits(args.split)
         summary = build_dataset(
