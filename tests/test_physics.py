@@ -95,3 +95,21 @@ def test_exact_inertia_and_distance(test_box, flat):
     m = test_box.mass_kg
     ex, ey, ez = 0.06, 0.04, 0.10
     assert np.allclose(np.diag(test_box.inertia_kg_m2), [m * (ey**2 + ez**2) / 12, m * (ex**2 + ez**2) / 12, m * (ex**2 + ey**2) / 12])
+
+
+def test_every_convex_part_is_simulated():
+    # PyBullet's createCollisionShapeArray keeps only 16 children; the bowl has many more
+    import pybullet as pb
+
+    bowl = get_shape("bowl", "object")
+    assert len(bowl.parts) > 16
+    with PhysicsWorld() as w:
+        b = w.add_dynamic(bowl)
+        assert len(pb.getCollisionShapeData(b.uid, -1, physicsClientId=w.cid)) == len(bowl.parts)
+
+
+def test_upside_down_bowl_rests_on_its_rim(flat):
+    bowl = get_shape("bowl", "object")
+    verts = np.concatenate([p.vertices for p in bowl.parts])
+    r = simulate_placements(bowl, flat, _on_flat(rot_x(np.pi), verts))
+    assert r.stable[0] and r.translation_m[0] < 0.002

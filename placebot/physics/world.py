@@ -1,7 +1,7 @@
 """A headless PyBullet world holding shapes as compound convex bodies.
 
 Each convex part becomes one convex-hull child of a compound collision shape (written once per
-process as an OBJ file, since PyBullet builds hulls from files). Dynamic bodies get the exact
+process as one multi-object OBJ file, since PyBullet builds hulls from files). Dynamic bodies get the exact
 mass, centre of mass and principal inertia of the union of their parts, not Bullet's
 bounding-box estimate. PyBullet reports and resets a body's *inertial* frame; this module
 converts to and from the shape's model frame, so callers only see ``T_world_model``.
@@ -12,6 +12,7 @@ from __future__ import annotations
 import atexit
 import hashlib
 import logging
+import os
 import shutil
 import tempfile
 from dataclasses import dataclass
@@ -38,20 +39,26 @@ def _part_dir() -> Path:
     return _PART_DIR
 
 
-def _part_files(shape: Shape) -> list[str]:
-    """OBJ files of the shape's convex parts, named by the digest of their vertices."""
-    files = []
+def _parts_file(shape: Shape) -> str:
+    """One OBJ file holding every convex part as its own ``o`` object, named by a digest of
+    the geometry. PyBullet turns each object of such a file into one convex-hull child of a
+    compound shape, with no limit on their number (``createCollisionShapeArray`` silently
+    keeps only the first 16)."""
+    h = hashlib.sha1()
     for part in shape.parts:
-        digest = hashlib.sha1(np.ascontiguousarray(part.vertices, dtype=np.float64).tobytes()).hexdigest()[:20]
-        path = _part_dir() / f"{digest}.obj"
-        if not path.exists():
-            lines = [f"v {x:.9f} {y:.9f} {z:.9f}" for x, y, z in part.vertices]
-            lines += [f"f {a + 1} {b + 1} {c + 1}" for a, b, c in part.faces]
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text("\n".join(lines) + "\n")
-            tmp.replace(path)
-        files.append(str(path))
-    return files
+        h.update(np.ascontiguousarray(part.vertices, dtype=np.float64).tobytes())
+    path = _part_dir() / f"{h.hexdigest()[:24]}.obj"
+    if not path.exists():
+        lines, base = [], 1
+        for k, part in enumerate(shape.parts):
+            lines.append(f"o part_{k:03d}")
+            lines += [f"v {x:.9f} {y:.9f} {z:.9f}" for x, y, z in part.vertices]
+            lines += [f"f {a + base} {b + base} {c + base}" for a, b, c in part.faces]
+            base += len(part.vertices)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp")
+        tmp.write_text("\n".join(lines) + "\n")
+        tmp.replace(path)
+    return str(path)
 
 
 @dataclass(frozen=True)
@@ -97,15 +104,8 @@ class PhysicsWorld:
     def _collision_shape(self, shape: Shape) -> int:
         key = id(shape)
         if key not in self._shape_cache:
-            files = _part_files(shape)
-            n = len(files)
-            sid = pb.createCollisionShapeArray(
-                shapeTypes=[pb.GEOM_MESH] * n,
-                fileNames=files,
-                meshScales=[[1.0, 1.0, 1.0]] * n,
-                collisionFramePositions=[[0.0, 0.0, 0.0]] * n,
-                collisionFrameOrientations=[[0.0, 0.0, 0.0, 1.0]] * n,
-                physicsClientId=self.cid,
+            sid = pb.createCollisionShape(
+                pb.GEOM_MESH, fileName=_parts_file(shape), meshScale=[1.0, 1.0, 1.0], physicsClientId=self.cid
             )
             if sid < 0:
                 raise PhysicsError(f"PyBullet could not build the collision shape of {shape.name!r}")

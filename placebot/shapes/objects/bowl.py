@@ -66,12 +66,13 @@ class BowlParams:
                 )
         if self.foot_width_m >= self.foot_radius_m:
             raise ShapeParamsError(
-                f"BowlParams.foot_width_m = {self.foot_width_m} m must be smaller than foot_radius_m = {self.foot_radius_m} m"
+                f"BowlParams.foot_width_m = {self.foot_width_m} m must be smaller than "
+                f"foot_radius_m = {self.foot_radius_m} m"
             )
         if not self.foot_radius_m <= self.bottom_radius_m <= self.rim_radius_m - 0.02:
             raise ShapeParamsError(
-                f"BowlParams.bottom_radius_m = {self.bottom_radius_m} m must lie in [foot_radius_m, rim_radius_m - 0.02] "
-                f"= [{self.foot_radius_m}, {self.rim_radius_m - 0.02}] m"
+                f"BowlParams.bottom_radius_m = {self.bottom_radius_m} m must lie in "
+                f"[foot_radius_m, rim_radius_m - 0.02] = [{self.foot_radius_m}, {self.rim_radius_m - 0.02}] m"
             )
         if self.height_m < self.foot_height_m + 4 * self.shell_thickness_m + 0.01:
             raise ShapeParamsError(

@@ -62,7 +62,13 @@ class Disc(ShapeFamily):
 
     def _build(self, p: DiscParams) -> Shape:
         ring = annular_sectors(
-            p.hole_radius_m, p.outer_radius_m, 0.0, p.thickness_m, p.sectors, name="ring", overlap_rad=SECTOR_OVERLAP_RAD
+            p.hole_radius_m,
+            p.outer_radius_m,
+            0.0,
+            p.thickness_m,
+            p.sectors,
+            name="ring",
+            overlap_rad=SECTOR_OVERLAP_RAD,
         )
         # grasp: pinch the outer edge at +x, fingers closing along the normal, approach toward the centre
         T = np.eye(4)

@@ -63,7 +63,8 @@ class MugParams:
                 )
         if self.handle_thickness_m < MIN_HANDLE_THICKNESS_M:
             raise ShapeParamsError(
-                f"MugParams.handle_thickness_m = {self.handle_thickness_m} m must be at least {MIN_HANDLE_THICKNESS_M} m"
+                f"MugParams.handle_thickness_m = {self.handle_thickness_m} m must be at least "
+                f"{MIN_HANDLE_THICKNESS_M} m"
             )
         if self.wall_thickness_m >= self.outer_radius_m / 2:
             raise ShapeParamsError(
@@ -76,9 +77,10 @@ class MugParams:
                 f"height_m = {self.height_m} m"
             )
         r = self.handle_thickness_m / 2
-        if not (r <= self.handle_bottom_z_m and self.handle_bottom_z_m + 4 * r < self.handle_top_z_m <= self.height_m - r):
+        zb, zt = self.handle_bottom_z_m, self.handle_top_z_m
+        if not (r <= zb and zb + 4 * r < zt <= self.height_m - r):
             raise ShapeParamsError(
-                f"MugParams.handle_bottom_z_m = {self.handle_bottom_z_m} m and handle_top_z_m = {self.handle_top_z_m} m "
+                f"MugParams.handle_bottom_z_m = {zb} m and handle_top_z_m = {zt} m "
                 f"must satisfy {r} <= handle_bottom_z_m, handle_bottom_z_m + {4 * r} < handle_top_z_m "
                 f"<= height_m - {r} = {self.height_m - r} m"
             )

@@ -77,6 +77,12 @@ class PlateParams:
                 f"PlateParams.grasp_depth_m = {self.grasp_depth_m} m must be smaller than the rim's radial "
                 f"width radius_m - base_radius_m = {self.radius_m - self.base_radius_m} m"
             )
+        start, _, angle = _rim_midline(self)
+        if start[1] - self.rim_thickness_m / 2.0 * np.cos(angle) < 0.0:
+            raise ShapeParamsError(
+                f"PlateParams.rim_thickness_m = {self.rim_thickness_m} m is too thick for base_thickness_m = "
+                f"{self.base_thickness_m} m: the rim's inner end would reach below the base"
+            )
 
 
 def _rim_midline(p: PlateParams) -> tuple[np.ndarray, np.ndarray, float]:
@@ -103,12 +109,6 @@ class Plate(ShapeFamily):
 
     def _build(self, p: PlateParams) -> Shape:
         start, end, angle = _rim_midline(p)
-        h = p.rim_thickness_m / 2.0
-        if start[1] - h * np.cos(angle) < 0.0:
-            raise ShapeParamsError(
-                f"PlateParams.rim_thickness_m = {p.rim_thickness_m} m is too thick for base_thickness_m = "
-                f"{p.base_thickness_m} m: the rim would reach below the base"
-            )
         base = cylinder(p.base_radius_m, p.base_thickness_m, p.sectors, name="base")
         rim = revolved_shell(
             np.stack([start, end]), p.rim_thickness_m, p.sectors, name="rim", overlap_rad=SECTOR_OVERLAP_RAD

@@ -17,6 +17,7 @@ import numpy as np
 
 from placebot.geometry.convex import ConvexPart
 from placebot.geometry.primitives import box_between, cylinder, revolved_shell
+from placebot.geometry.transforms import make_pose, rot_z
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
@@ -75,7 +76,7 @@ class SpoonParams:
                 raise ShapeParamsError(
                     f"SpoonParams.{n} = {getattr(self, n)} m must be narrower than bowl_width_m = {self.bowl_width_m} m"
                 )
-        if self.handle_thickness_m / 2 < self.bowl_thickness_m / 2:
+        if self.handle_thickness_m < self.bowl_thickness_m:
             raise ShapeParamsError(
                 f"SpoonParams.handle_thickness_m = {self.handle_thickness_m} m must be at least bowl_thickness_m = "
                 f"{self.bowl_thickness_m} m, so the handle overlaps the bowl's rim"
@@ -115,9 +116,13 @@ def _bowl(p: SpoonParams) -> list[ConvexPart]:
     depth = p.bowl_depth_m
     r = radius * np.asarray(BOWL_PROFILE_R)
     profile = np.stack([r, depth * (r / radius) ** 2], axis=1)
-    pieces = revolved_shell(profile, p.bowl_thickness_m, p.sectors, name="bowl", overlap_rad=SECTOR_OVERLAP_RAD)
+    # phase pi/2 puts a sector edge on shell +y, which becomes the bowl's near end where the
+    # handle joins, so the rim there reaches its full length whatever the number of sectors
+    pieces = revolved_shell(
+        profile, p.bowl_thickness_m, p.sectors, name="bowl", phase_rad=np.pi / 2, overlap_rad=SECTOR_OVERLAP_RAD
+    )
     r_cap = CAP_RADIUS_FRACTION * radius
-    cap_T = np.eye(4)
+    cap_T = make_pose(rot_z(np.pi / 2))
     cap_T[2, 3] = depth * (r_cap / 2 / radius) ** 2 - h  # centred on the mid-surface at half the cap's radius
     pieces.append(cylinder(r_cap, p.bowl_thickness_m, p.sectors, T=cap_T, name="bowl_cap"))
 
