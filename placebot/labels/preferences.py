@@ -131,8 +131,11 @@ for _o in LONG_THIN:
     _rules.append(PreferenceRule(_o, "pen-holder", (Axis("vertical", 45.0), Inside("cup", "lowest")),
                                  f"a {_o} stands inside the pen holder"))
 _rules.append(PreferenceRule("disc", "flat", (Axis("vertical", 15.0),), "a disc lies flat on a table"))
-_rules.append(PreferenceRule("disc", "pen-holder", (Axis("horizontal", 30.0), Inside("cup", "lowest")),
-                             "a disc stands on its edge inside the pen holder"))
+# A 12 cm disc cannot stand in an 8 cm holder: on its edge it dips at most 1.2 cm below the rim
+# (the chord that fits the mouth) and tips over. The spec names no preference for this pair;
+# the one sensible stable way is lying flat across the mouth, so that is the preferred one.
+_rules.append(PreferenceRule("disc", "pen-holder", (Axis("vertical", 15.0), Inside("mouth", "com")),
+                             "a disc too wide to stand in the holder lies flat across its mouth"))
 _rules.append(PreferenceRule("candy-cane", "hook", (Axis("up", 30.0), Inside("below_rod")),
                              "a candy cane hangs on the hook by its crook"))
 _rules.append(PreferenceRule("disc", "hook", (Axis("x", 30.0), Inside("rod")),

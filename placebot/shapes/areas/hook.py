@@ -9,9 +9,11 @@ does not stand on z = 0). The rod leaves the plate's front face at
 towards the wall, not off the tip; a knob of ``knob_radius_m`` occupies the last
 ``knob_length_m``.
 
-Region: ``rod`` (capsule along the rod axis from the front face to the tip, radius the rod
+Regions: ``rod`` (capsule along the rod axis from the front face to the tip, radius the rod
 radius + 8 mm): the centre of a disc whose hole is on the rod and the inner top of a hanging
-crook lie in it.
+crook lie in it; ``below_rod`` (box under the rod, from the plate's front face to the tip in x,
++-3 cm in y, from 15 cm below the rod's base height up to the rod's underside there): the centre
+of mass of an object hanging from the rod (a candy cane by its crook) lies in it.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ import numpy as np
 from placebot.geometry.primitives import box_between, rod
 from placebot.shapes.base import Shape, ShapeFamily, check_positive
 from placebot.shapes.errors import ShapeParamsError
-from placebot.shapes.regions import CapsuleRegion
+from placebot.shapes.regions import BoxRegion, CapsuleRegion
 from placebot.shapes.registry import register
 
 MIN_WIRE_RADIUS_M = 0.0015
@@ -32,6 +34,9 @@ MAX_KNOB_RADIUS_M = 0.005
 #: The rod region's radius exceeds the rod radius by this [m].
 ROD_REGION_MARGIN_M = 0.008
 ROD_SEGMENTS = 16
+#: The ``below_rod`` region: half width in y [m] and depth below the rod's base height [m].
+BELOW_ROD_HALF_WIDTH_M = 0.03
+BELOW_ROD_DEPTH_M = 0.15
 
 
 @dataclass(frozen=True)
@@ -54,7 +59,9 @@ class HookParams:
             "knob_radius_m", "knob_length_m",
         )
         if self.rod_radius_m < MIN_WIRE_RADIUS_M:
-            raise ShapeParamsError(f"HookParams.rod_radius_m must be >= {MIN_WIRE_RADIUS_M} m, got {self.rod_radius_m!r}")
+            raise ShapeParamsError(
+                f"HookParams.rod_radius_m must be >= {MIN_WIRE_RADIUS_M} m, got {self.rod_radius_m!r}"
+            )
         t = self.rod_tilt_deg
         if not (isinstance(t, (int, float)) and math.isfinite(t) and 0.0 <= t <= 45.0):
             raise ShapeParamsError(f"HookParams.rod_tilt_deg must be in [0, 45] deg, got {t!r}")
@@ -74,7 +81,8 @@ class HookParams:
             )
         if self.knob_length_m >= self.rod_length_m / 2.0:
             raise ShapeParamsError(
-                f"HookParams.knob_length_m ({self.knob_length_m}) must be under half of rod_length_m ({self.rod_length_m})"
+                f"HookParams.knob_length_m ({self.knob_length_m}) must be under half of "
+                f"rod_length_m ({self.rod_length_m})"
             )
         if self.plate_thickness_m < 0.004:
             raise ShapeParamsError(f"HookParams.plate_thickness_m must be >= 0.004 m, got {self.plate_thickness_m!r}")
@@ -123,7 +131,13 @@ class Hook(ShapeFamily):
             params=params,
             frame="origin at the centre of the wall plate's back face (the wall), x out of the wall, z up, "
             "y along the wall; the rod leaves the front face at rod_start_m and rises towards +x by rod_tilt_deg",
-            regions={"rod": CapsuleRegion(tuple(s.tolist()), tuple(tip.tolist()), p.rod_radius_m + ROD_REGION_MARGIN_M)},
+            regions={
+                "rod": CapsuleRegion(tuple(s.tolist()), tuple(tip.tolist()), p.rod_radius_m + ROD_REGION_MARGIN_M),
+                "below_rod": BoxRegion(
+                    (p.plate_thickness_m, -BELOW_ROD_HALF_WIDTH_M, p.rod_base_z_m - BELOW_ROD_DEPTH_M),
+                    (float(tip[0]), BELOW_ROD_HALF_WIDTH_M, p.rod_base_z_m - p.rod_radius_m),
+                ),
+            },
             description=self.description,
         )
 

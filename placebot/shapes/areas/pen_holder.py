@@ -6,7 +6,8 @@ polygonal wall has a vertex at angle 0, i.e. on +x). The wall is ``sectors`` fla
 sectors (a regular polygon inscribed in the nominal circles); the inner bottom is at
 ``base_thickness_m`` and the rim top at ``height_m``.
 
-Region: ``cup`` (cylinder of the wall's inner apothem, from the inner bottom to the rim top).
+Regions: ``cup`` (cylinder of the wall's inner apothem, from the inner bottom to the rim top)
+and ``mouth`` (the same cylinder from the rim top to 2 cm above it).
 """
 
 from __future__ import annotations
@@ -88,7 +89,11 @@ class PenHolder(ShapeFamily):
             params=params,
             frame="origin at the centre of the cup's footprint on the supporting surface (z=0 is the bottom), z up "
             "along the cup's axis, x towards a vertex of the polygonal wall",
-            regions={"cup": CylinderRegion((0.0, 0.0), inner_apothem_m(p), p.base_thickness_m, p.height_m)},
+            regions={
+                "cup": CylinderRegion((0.0, 0.0), inner_apothem_m(p), p.base_thickness_m, p.height_m),
+                # just above the rim, over the opening: where a disc lying across the mouth has its centre
+                "mouth": CylinderRegion((0.0, 0.0), inner_apothem_m(p), p.height_m, p.height_m + 0.02),
+            },
             description=self.description,
         )
 

@@ -15,15 +15,16 @@ down.
 
 - ``rack-1``: a classic rack on four corner legs, a raised outer rim frame, vertical pegs with
   a 2.8 cm clear slot width, a 2.5 cm grid pitch.
-- ``rack-2``: on two plastic runners, pegs leaning 15 deg (towards -x) with a 3.5 cm clear slot
+- ``rack-2``: on two plastic runners, pegs leaning 15 deg (towards -x) with a 3.4 cm clear slot
   width, a 2 cm grid pitch and a single long side fence along y = +W/2.
 - ``rack-3``: a compact rack whose slots are formed by inverted-U wire dividers (in y-z planes)
-  and whose open half has three upward prongs (y = +``prong_row_y_m``) over which mugs and
-  glasses are put upside down.
+  and whose open half has three upward prongs (alternately at y = +-``prong_row_y_m``, see
+  :func:`prong_positions`) over which mugs and glasses are put upside down.
 
 Regions: ``slots`` (box holding the centres of plates standing or leaning in the slots),
 ``grid`` (box above the open half holding the centres of upside-down bowls, mugs and glasses),
-and for rack-3 ``prongs`` (box around the prongs).
+and for rack-3 ``prong_0``, ``prong_1``, ... (a vertical cylinder of radius 1.5 cm about each prong,
+from the grid top to 12 cm above the prong's top: the centre of a mug or glass put over it).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from placebot.geometry.convex import ConvexPart
 from placebot.geometry.primitives import box_between, polyline_rods, rod
 from placebot.shapes.base import Shape, ShapeFamily, check_positive
 from placebot.shapes.errors import ShapeParamsError
-from placebot.shapes.regions import BoxRegion, Region
+from placebot.shapes.regions import BoxRegion, CylinderRegion, Region
 from placebot.shapes.registry import register
 
 MIN_WIRE_RADIUS_M = 0.0015
@@ -52,6 +53,11 @@ SLOT_REGION_HALF_WIDTH_M = 0.05
 GRID_REGION_HEIGHT_M = 0.20
 WIRE_SEGMENTS = 12
 MAX_PEG_LEAN_DEG = 30.0
+#: rack-3's prongs keep this x distance [m] from the slot half (x = 0) and from the frame's +x end.
+PRONG_X_MARGIN_M = 0.045
+#: Radius [m] of rack-3's ``prong_<k>`` regions about each prong, and their height above the prong's top.
+PRONG_REGION_RADIUS_M = 0.015
+PRONG_REGION_ABOVE_M = 0.12
 
 
 def _check_int(params: object, name: str, minimum: int) -> None:
@@ -156,9 +162,9 @@ class Rack2Params(RackParams):
     grid_pitch_m: float = 0.020
     cross_bar_count: int = 2
     slot_count: int = 4
-    slot_pitch_m: float = 0.041  # clear horizontal slot width 3.5 cm
+    slot_pitch_m: float = 0.040  # clear horizontal slot width 3.4 cm
     peg_radius_m: float = 0.003
-    peg_height_m: float = 0.105
+    peg_height_m: float = 0.14  # tall enough that a plate, concave side either way, leans ~21 deg
     peg_row_y_m: float = 0.08
     peg_lean_deg: float = 15.0
     runner_width_m: float = 0.025  # along x; the runners run along y under the frame's ends
@@ -198,20 +204,22 @@ class Rack3Params(RackParams):
     prong_count: int = 3
     prong_radius_m: float = 0.003
     prong_height_m: float = 0.06  # above the grid top
-    prong_row_y_m: float = 0.09  # on a grid wire (else a rail is added under the prongs)
+    prong_row_y_m: float = 0.09  # |y| of the prongs, on grid wires (else rails are added under them)
 
     def __post_init__(self) -> None:
         super().__post_init__()
         check_positive(self, "prong_radius_m", "prong_height_m", "prong_row_y_m")
         _check_int(self, "prong_count", 1)
         if self.prong_radius_m < MIN_WIRE_RADIUS_M:
-            raise ShapeParamsError(f"Rack3Params.prong_radius_m must be >= {MIN_WIRE_RADIUS_M} m, got {self.prong_radius_m!r}")
+            raise ShapeParamsError(
+                f"Rack3Params.prong_radius_m must be >= {MIN_WIRE_RADIUS_M} m, got {self.prong_radius_m!r}"
+            )
         if self.prong_row_y_m + self.prong_radius_m >= self.width_m / 2.0 - self.frame_wire_radius_m:
             raise ShapeParamsError(
                 f"Rack3Params.prong_row_y_m ({self.prong_row_y_m}) puts the prongs outside the frame "
                 f"(width_m = {self.width_m})"
             )
-        if self.prong_count > 1 and _frame_corners(self)[0] - 0.04 <= 0.045:
+        if self.prong_count > 1 and _frame_corners(self)[0] - PRONG_X_MARGIN_M <= PRONG_X_MARGIN_M:
             raise ShapeParamsError(f"Rack3Params.length_m ({self.length_m}) is too short for {self.prong_count} prongs")
 
 
@@ -312,7 +320,8 @@ def _legs(p: RackParams, top_z: float) -> list[ConvexPart]:
     """Four vertical corner legs from z=0 to ``top_z``."""
     xe, ye = _frame_corners(p)
     r = p.frame_wire_radius_m
-    return [_z_wire(sx * xe, sy * ye, 0.0, top_z, r, f"leg_{i}") for i, (sx, sy) in enumerate(((-1, -1), (1, -1), (1, 1), (-1, 1)))]
+    corners = ((-1, -1), (1, -1), (1, 1), (-1, 1))
+    return [_z_wire(sx * xe, sy * ye, 0.0, top_z, r, f"leg_{i}") for i, (sx, sy) in enumerate(corners)]
 
 
 def _base(p: RackParams) -> list[ConvexPart]:
@@ -396,7 +405,9 @@ _RACK_FRAME = (
 class _Rack(ShapeFamily):
     kind = "area"
 
-    def _shape(self, p: RackParams, parts: list[ConvexPart], regions: dict[str, Region], extra: dict[str, Any]) -> Shape:
+    def _shape(
+        self, p: RackParams, parts: list[ConvexPart], regions: dict[str, Region], extra: dict[str, Any]
+    ) -> Shape:
         return Shape(
             name=self.name,
             kind="area",
@@ -441,10 +452,15 @@ class Rack2(_Rack):
 
 
 def prong_positions(p: Rack3Params) -> np.ndarray:
-    """(prong_count, 2) x, y [m] of rack-3's prongs on the open half."""
+    """(prong_count, 2) x, y [m] of rack-3's prongs on the open half: evenly spaced in x, alternately
+    at y = +prong_row_y_m and -prong_row_y_m (so that a mug's handle clears the neighbouring prong)."""
     xe, _ = _frame_corners(p)
-    xs = np.linspace(0.045, xe - 0.04, p.prong_count) if p.prong_count > 1 else np.array([xe / 2.0])
-    return np.stack([xs, np.full_like(xs, p.prong_row_y_m)], axis=1)
+    if p.prong_count > 1:
+        xs = np.linspace(PRONG_X_MARGIN_M, xe - PRONG_X_MARGIN_M, p.prong_count)
+    else:
+        xs = np.array([xe / 2.0])
+    ys = np.where(np.arange(p.prong_count) % 2 == 0, p.prong_row_y_m, -p.prong_row_y_m)
+    return np.stack([xs, ys], axis=1)
 
 
 class Rack3(_Rack):
@@ -457,15 +473,17 @@ class Rack3(_Rack):
         parts = _legs(p, p.frame_z_m + p.frame_wire_radius_m) + _base(p) + _u_dividers(p)
         zg, gt = grid_axis_z(p), grid_top_z(p)
         pr = prong_positions(p)
-        if not np.any(np.abs(grid_wires_y(p) - p.prong_row_y_m) < 1e-9):  # the prongs need a wire to stand on
-            parts.append(_x_wire(0.0, xe, p.prong_row_y_m, zg, p.grid_wire_radius_m, "prong_rail"))
+        if not np.any(np.abs(grid_wires_y(p) - p.prong_row_y_m) < 1e-9):  # the prongs need wires to stand on
+            for sy, tag in ((-1.0, "-"), (1.0, "+")):
+                parts.append(_x_wire(0.0, xe, sy * p.prong_row_y_m, zg, p.grid_wire_radius_m, f"prong_rail{tag}"))
         for i, (x, y) in enumerate(pr):
             parts.append(_z_wire(float(x), float(y), zg, gt + p.prong_height_m, p.prong_radius_m, f"prong_{i}"))
         regions = _regions(p)
-        regions["prongs"] = BoxRegion(
-            (float(pr[:, 0].min()) - 0.01, p.prong_row_y_m - 0.01, gt),
-            (float(pr[:, 0].max()) + 0.01, p.prong_row_y_m + 0.01, gt + p.prong_height_m + 0.12),
-        )
+        top = gt + p.prong_height_m
+        for i, (x, y) in enumerate(pr):
+            regions[f"prong_{i}"] = CylinderRegion(
+                (float(x), float(y)), PRONG_REGION_RADIUS_M, gt, top + PRONG_REGION_ABOVE_M
+            )
         extra = {"prong_positions_m": pr.tolist(), "prong_top_z_m": gt + p.prong_height_m}
         return self._shape(p, parts, regions, extra)
 

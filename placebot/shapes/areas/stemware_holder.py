@@ -57,12 +57,14 @@ class StemwareHolderParams:
             )
         if self.post_y_m + self.post_size_m / 2.0 > self.base_width_m / 2.0:
             raise ShapeParamsError(
-                f"StemwareHolderParams.base_width_m ({self.base_width_m}) must hold the posts at post_y_m = {self.post_y_m}"
+                f"StemwareHolderParams.base_width_m ({self.base_width_m}) must hold the posts at "
+                f"post_y_m = {self.post_y_m}"
             )
         if self.rail_top_z_m - self.rail_thickness_m <= self.base_thickness_m + 0.01:
             raise ShapeParamsError(
                 f"StemwareHolderParams.rail_top_z_m ({self.rail_top_z_m}) must put the rails at least 1 cm above "
-                f"the base plate (base_thickness_m + rail_thickness_m = {self.base_thickness_m + self.rail_thickness_m})"
+                f"the base plate (base_thickness_m = {self.base_thickness_m}, "
+                f"rail_thickness_m = {self.rail_thickness_m})"
             )
         if 2.0 * self.post_size_m >= self.length_m - 0.02:
             raise ShapeParamsError(
