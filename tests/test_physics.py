@@ -49,9 +49,11 @@ def test_batched_equals_alone_and_deterministic(test_box, flat):
     again = simulate_placements(test_box, flat, poses, StabilityConfig(batch_size=4))
     for name in ("rest_poses", "translation_m", "rotation_rad", "stable", "settled", "sim_time_s"):
         assert np.array_equal(getattr(together, name), getattr(again, name)), name
-    for i in (0, 3, 6):
+    one_by_one = simulate_placements(test_box, flat, poses, StabilityConfig(batch_size=1))
+    assert np.array_equal(one_by_one.rest_poses, together.rest_poses)
+    for i in range(len(poses)):
         alone = simulate_placements(test_box, flat, poses[i : i + 1])
-        assert np.allclose(alone.rest_poses[0], together.rest_poses[i], atol=1e-9)
+        assert np.array_equal(alone.rest_poses[0], together.rest_poses[i])
         assert alone.stable[0] == together.stable[i]
 
 

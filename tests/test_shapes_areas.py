@@ -185,7 +185,7 @@ def test_racks_differ(shapes):
     assert len(set(sigs)) == 3
     widths = [shapes[n].params["slot_clear_width_m"] for n in RACKS]
     assert len(set(np.round(widths, 4))) == 3
-    assert shapes["rack-2"].params["peg_lean_deg"] == pytest.approx(15.0)
+    assert shapes["rack-2"].params["peg_lean_deg"] == pytest.approx(8.0)
     assert {"prong_0", "prong_1", "prong_2"} <= set(shapes["rack-3"].regions)
 
 
@@ -203,19 +203,19 @@ def test_rack_footprint_and_grid(shapes, name):
 
 
 def test_slot_widths_measured_on_the_pegs(shapes):
-    # rack-1: vertical pegs, clear slot 2.5-3 cm
+    # rack-1: vertical pegs, clear slot 5 cm (a 2.6 cm deep plate stands in it with 2.4 cm play)
     s = shapes["rack-1"]
     xs = sorted(q.bounds[:, 0].tolist() for q in s.parts if q.name.startswith("peg+"))
     gaps = [b[0] - a[1] for a, b in zip(xs, xs[1:])]
-    assert len(gaps) == 5 and all(0.025 <= g <= 0.030 for g in gaps)
-    # rack-3: U dividers, clear slot ~2.6 cm
+    assert len(gaps) == 4 and all(0.049 <= g <= 0.051 for g in gaps)
+    # rack-3: U dividers, clear slot 4.5 cm
     s = shapes["rack-3"]
     xs = sorted(q.bounds[:, 0].tolist() for q in s.parts if q.name.startswith("divider_") and q.name.endswith("_00"))
     gaps = [b[0] - a[1] for a, b in zip(xs, xs[1:])]
-    assert len(gaps) == 5 and all(0.024 <= g <= 0.028 for g in gaps)
-    # rack-2: leaning pegs, 3.4 cm clear horizontally, lean 15 deg measured on the axis
+    assert len(gaps) == 4 and all(0.043 <= g <= 0.047 for g in gaps)
+    # rack-2: leaning pegs, 4.7 cm clear horizontally, lean 8 deg measured on the axis
     s, p = shapes["rack-2"], FAMILIES["rack-2"].default_params()
-    assert racks.slot_clear_width_m(p) == pytest.approx(0.034)
+    assert racks.slot_clear_width_m(p) == pytest.approx(0.047)
     pegs = [q for q in s.parts if q.name.startswith("peg+")]
     n = racks.slot_normal(p)
     centres = sorted(float(q.vertices.mean(axis=0) @ n) for q in pegs)
@@ -224,7 +224,7 @@ def test_slot_widths_measured_on_the_pegs(shapes):
     v = pegs[0].vertices - pegs[0].vertices.mean(axis=0)
     axis = np.linalg.svd(v, full_matrices=False)[2][0]  # the peg's long axis
     axis = axis if axis[2] > 0 else -axis
-    assert math.degrees(math.atan2(-axis[0], axis[2])) == pytest.approx(15.0, abs=3.0)
+    assert math.degrees(math.atan2(-axis[0], axis[2])) == pytest.approx(8.0, abs=2.0)
 
 
 @pytest.mark.parametrize("name", RACKS)

@@ -12,10 +12,13 @@ from placebot.candidates.errors import CandidateError
 class CandidateConfig:
     """How candidate placements are drawn.
 
-    - ``num_locations`` distinct 3D locations are drawn uniformly in the placing region: the
-      area's bounding box in x and y, and in z from the box's bottom to its top plus
-      ``headroom_factor`` times the object's bounding-box diagonal (so objects can be put on
-      top of the area, not only inside it).
+    - ``num_locations`` distinct 3D locations: a share ``1 - surface_fraction`` uniform (a
+      Latin hypercube: one location per stratum of each axis) in the placing region (the area's bounding box in x and y, and in z from the box's bottom to its
+      top plus ``headroom_factor`` times the object's bounding-box diagonal, so objects can be
+      put on top of the area, not only into it), and a share ``surface_fraction`` at points
+      of the area's surface (uniform by area). A surface location puts the object's centre on
+      the area, which is how a rod comes to pass through a disc's hole or a crook: thin
+      features that uniform locations almost never hit.
     - Each location is paired with the 18 orientations of ``orientations.py``; the object's
       placing point, the centre of its bounding box in that orientation, goes to the location.
     - A placement whose object intersects the area there is removed (exact test on the
@@ -26,6 +29,7 @@ class CandidateConfig:
     """
 
     num_locations: int = 100
+    surface_fraction: float = 0.3
     headroom_factor: float = 0.5
     contact_gap_m: float = 0.0005
     min_drop_step_m: float = 0.0015
@@ -39,6 +43,8 @@ class CandidateConfig:
             v = getattr(self, n)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
                 raise CandidateError(f"CandidateConfig.{n} must be a positive finite number, got {v!r}")
+        if not (isinstance(self.surface_fraction, (int, float)) and 0.0 <= self.surface_fraction <= 1.0):
+            raise CandidateError(f"CandidateConfig.surface_fraction must be in [0, 1], got {self.surface_fraction!r}")
         if self.search_tol_m >= self.contact_gap_m:
             raise CandidateError("CandidateConfig.search_tol_m must be smaller than contact_gap_m")
 

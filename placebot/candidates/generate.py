@@ -46,9 +46,20 @@ def placing_region(obj: Shape, area: Shape, config: CandidateConfig) -> np.ndarr
 
 
 def draw_locations(obj: Shape, area: Shape, config: CandidateConfig, rng: np.random.Generator) -> np.ndarray:
-    """``num_locations`` uniform locations (L,3) in the placing region."""
+    """``num_locations`` locations (L,3): uniform in the placing region, then on the area's
+    surface (see :class:`CandidateConfig`)."""
+    n_surface = int(round(config.surface_fraction * config.num_locations))
+    n_uniform = config.num_locations - n_surface
     lo, hi = placing_region(obj, area, config)
-    return lo + rng.random((config.num_locations, 3)) * (hi - lo)
+    # Latin hypercube: each axis split into n_uniform strata, one location per stratum, so that
+    # the locations cover the region evenly (a narrow slot is hit as often as its width says)
+    strata = np.stack([rng.permutation(n_uniform) for _ in range(3)], axis=1)
+    unit = (strata + rng.random((n_uniform, 3))) / max(n_uniform, 1)
+    uniform = lo + unit * (hi - lo)
+    if n_surface == 0:
+        return uniform
+    surface = area.sample_surface(n_surface, seed=int(rng.integers(0, 2**31 - 1)))
+    return np.concatenate([uniform, surface])
 
 
 def start_poses(obj: Shape, locations: np.ndarray) -> np.ndarray:

@@ -14,7 +14,9 @@ Defaults and why:
   slower than ``settle_speed_m_s``, or until ``max_time_s``; then the placement is stable when
   the rest pose is within ``translation_tol_m`` and ``rotation_tol_deg`` of the initial pose.
   The paper thresholds ``|T_s - T_0|^2 + |R_s - R_0|^2 < delta_s``; we keep the two terms
-  apart so that each has a unit: 2 cm and 15 degrees by default.
+  apart so that each has a unit: the centre of mass moves at most 3 cm and the object turns
+  at most 20 degrees by default. (A 25 cm plate that leans 12 degrees onto a rack's peg moves
+  its centre 2.6 cm and turns it 12-18 degrees; one that falls or topples moves far more.)
 - A placement that already moved ``abort_factor`` times a tolerance is unstable; its
   simulation stops there.
 """
@@ -81,8 +83,8 @@ class StabilityConfig:
     check_every_steps: int = 4
     energy_delta_j_per_kg: float = 1e-6
     settle_speed_m_s: float = 0.01
-    translation_tol_m: float = 0.02
-    rotation_tol_deg: float = 15.0
+    translation_tol_m: float = 0.03
+    rotation_tol_deg: float = 20.0
     abort_factor: float = 3.0
     batch_size: int = 32
 

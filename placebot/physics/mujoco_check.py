@@ -102,6 +102,7 @@ def simulate_placements_mujoco(
     steps = int(np.ceil(cfg.max_time_s / TIME_STEP_S))
     check = max(1, int(round(0.01 / TIME_STEP_S)))
     rot_tol = np.deg2rad(cfg.rotation_tol_deg)
+    com0 = np.einsum("nij,j->ni", poses[:, :3, :3], obj.com_m) + poses[:, :3, 3]
     for start in range(0, n, k):
         idx = list(range(start, min(start + k, n)))
         mujoco.mj_resetData(model, data)
@@ -114,7 +115,7 @@ def simulate_placements_mujoco(
             q = quat_from_matrix(T[:3, :3])
             data.qpos[adr:adr + 3] = T[:3, 3]
             data.qpos[adr + 3:adr + 7] = (q[3], q[0], q[1], q[2])
-        mujoco.mj_forward(model, data)
+        mujoco.mj_forward(model, data)  # xipos[b]: body b's centre of mass (body 0 is the world)
         aborted = np.zeros(len(idx), dtype=bool)
         for s in range(steps):
             mujoco.mj_step(model, data)
@@ -122,8 +123,7 @@ def simulate_placements_mujoco(
                 for c, i in enumerate(idx):
                     if aborted[c]:
                         continue
-                    p = data.qpos[7 * c:7 * c + 3]
-                    if np.linalg.norm(p - poses[i][:3, 3]) > cfg.abort_factor * cfg.translation_tol_m:
+                    if np.linalg.norm(data.xipos[c + 1] - com0[i]) > cfg.abort_factor * cfg.translation_tol_m:
                         aborted[c] = True
                 if aborted.all():
                     break
@@ -134,7 +134,7 @@ def simulate_placements_mujoco(
             mujoco.mju_quat2Mat(R, np.array([w, x, y, z]))
             R = R.reshape(3, 3)
             rest[i][:3, :3], rest[i][:3, 3] = R, p
-            trans[i] = np.linalg.norm(p - poses[i][:3, 3])
+            trans[i] = np.linalg.norm(R @ obj.com_m + p - com0[i])
             rot[i] = float(rotation_angle(poses[i][:3, :3], R))
             stable[i] = (not aborted[c]) and trans[i] <= cfg.translation_tol_m and rot[i] <= rot_tol
     return MujocoResult(rest, trans, rot, stable)

@@ -5,9 +5,9 @@ and stepped until its kinetic energy settles or a time cap; the placement is sta
 rest pose is close to the initial pose (thresholds in :class:`StabilityConfig`).
 
 Placements are simulated in batches: ``batch_size`` copies of the object share one world with
-the area, and collision filtering lets each copy touch only the area, never another copy, so
-each placement's motion is the same as alone (each copy is its own simulation island; the
-tests check that a batched result equals the lone one). Deterministic: same inputs, same
+the area, and collision filtering lets each copy touch only the area, never another copy; each
+placement gets a fresh body (no contact caches carried over), so its motion is the same as
+alone, bit for bit, whatever the batch size (tested). Deterministic: same inputs, same
 outputs.
 """
 
@@ -36,7 +36,7 @@ class StabilityResult:
     """Outcome of simulating N placements (arrays of length N)."""
 
     rest_poses: np.ndarray  # (N,4,4) T_area_object at rest (or where the simulation stopped)
-    translation_m: np.ndarray  # (N,) |t_rest - t_0| of the model origin [m]
+    translation_m: np.ndarray  # (N,) how far the centre of mass moved [m]
     rotation_rad: np.ndarray  # (N,) angle of R_0^T R_rest [rad]
     stable: np.ndarray  # (N,) bool
     settled: np.ndarray  # (N,) bool: kinetic energy settled before the time cap
@@ -91,18 +91,18 @@ def simulate_placements(
     v_tol = cfg.settle_speed_m_s
     inertia = obj.inertia_kg_m2
     mass = obj.mass_kg
-    park = np.eye(4)
+    com = obj.com_m
+    com0 = np.einsum("nij,j->ni", poses[:, :3, :3], com) + poses[:, :3, 3]
 
     with PhysicsWorld(cfg.physics) as world:
         area_body = world.add_static(area)
         world.set_collision_group(area_body, AREA_GROUP, OBJECT_GROUP)
-        slots: list[Body] = []
-        for k in range(min(cfg.batch_size, n)):
-            park = np.eye(4)
-            park[:3, 3] = (1000.0 + 10.0 * k, 1000.0, 1000.0)
-            b = world.add_dynamic(obj, park)
-            world.set_collision_group(b, OBJECT_GROUP, AREA_GROUP)
-            slots.append(b)
+        # the first body ever made in a world is stepped slightly differently (Bullet's caches
+        # are empty); one made and removed here makes every placement's world the same
+        world.remove(world.add_dynamic(obj, poses[0]))
+        # every placement gets a fresh body: a reused one would keep contact caches (warm
+        # starts) from its previous placement and so depend on the batch's history
+        slots: list[Body | None] = [None] * min(cfg.batch_size, n)
         # per-slot state
         slot_item = [-1] * len(slots)
         slot_checks = [0] * len(slots)
@@ -112,17 +112,18 @@ def simulate_placements(
 
         def load(s: int) -> None:
             nonlocal next_item
+            old = slots[s]
+            if old is not None:
+                world.remove(old)
+                slots[s] = None
             if next_item < n:
                 slot_item[s] = next_item
-                world.set_pose(slots[s], poses[next_item])
+                body = world.add_dynamic(obj, poses[next_item])
+                world.set_collision_group(body, OBJECT_GROUP, AREA_GROUP)
+                slots[s] = body
                 next_item += 1
             else:
                 slot_item[s] = -1
-                parked = np.eye(4)
-                parked[:3, 3] = (1000.0 + 10.0 * s, 1000.0, 1000.0)
-                world.set_pose(slots[s], parked)
-                # parked copies are frozen: no gravity work wasted on them
-                world.set_collision_group(slots[s], 0, 0)
             slot_checks[s] = 0
             slot_energy[s] = 0.0
             slot_calm[s] = 0
@@ -136,7 +137,7 @@ def simulate_placements(
             finished = 0
             for s, body in enumerate(slots):
                 i = slot_item[s]
-                if i < 0:
+                if i < 0 or body is None:
                     continue
                 slot_checks[s] += 1
                 T = world.pose(body)
@@ -145,7 +146,7 @@ def simulate_placements(
                 energy = 0.5 * mass * float(v @ v) + 0.5 * float(w_model @ inertia @ w_model)
                 d_energy = abs(energy - slot_energy[s])
                 slot_energy[s] = energy
-                t_err = float(np.linalg.norm(T[:3, 3] - poses[i][:3, 3]))
+                t_err = float(np.linalg.norm(T[:3, :3] @ com + T[:3, 3] - com0[i]))
                 r_err = float(rotation_angle(poses[i][:3, :3], T[:3, :3]))
                 calm = d_energy < e_tol and float(np.linalg.norm(v)) < v_tol
                 slot_calm[s] = slot_calm[s] + 1 if calm else 0

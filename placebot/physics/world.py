@@ -159,6 +159,10 @@ class PhysicsWorld:
         self.set_pose(body, np.eye(4) if T_world_model is None else T_world_model)
         return body
 
+    def remove(self, body: Body) -> None:
+        """Take ``body`` out of the world, with its contact caches."""
+        pb.removeBody(body.uid, physicsClientId=self.cid)
+
     def set_pose(self, body: Body, T_world_model: np.ndarray) -> None:
         """Teleport ``body`` to ``T_world_model`` at rest."""
         T = T_world_model @ body.T_model_inertial

@@ -14,8 +14,8 @@ between pegs ``i`` and ``i + 1`` (x positions :func:`peg_base_x`, slot mid-plane
 down.
 
 - ``rack-1``: a classic rack on four corner legs, a raised outer rim frame, vertical pegs with
-  a 2.8 cm clear slot width, a 2.5 cm grid pitch.
-- ``rack-2``: on two plastic runners, pegs leaning 15 deg (towards -x) with a 3.4 cm clear slot
+  a 5 cm clear slot width (4 slots), a 2.5 cm grid pitch.
+- ``rack-2``: on two plastic runners, pegs leaning 8 deg (towards -x) with a 4.7 cm clear slot
   width, a 2 cm grid pitch and a single long side fence along y = +W/2.
 - ``rack-3``: a compact rack whose slots are formed by inverted-U wire dividers (in y-z planes)
   and whose open half has three upward prongs (alternately at y = +-``prong_row_y_m``, see
@@ -48,7 +48,6 @@ CROSSING_OFFSET_FRACTION = 0.8
 #: Heights [m] above the grid top between which the centre of a plate in a slot lies (plates of radius ~5-18 cm).
 SLOT_REGION_Z_ABOVE_GRID_M = (0.05, 0.18)
 #: Half width [m] in y of the ``slots`` region about y = 0.
-SLOT_REGION_HALF_WIDTH_M = 0.05
 #: Height [m] of the ``grid`` region above the grid top.
 GRID_REGION_HEIGHT_M = 0.20
 WIRE_SEGMENTS = 12
@@ -70,17 +69,17 @@ def _check_int(params: object, name: str, minimum: int) -> None:
 class RackParams:
     """Dimensions shared by the three racks [m]; the defaults are rack-1's."""
 
-    length_m: float = 0.40  # along x
+    length_m: float = 0.48  # along x
     width_m: float = 0.30  # along y
     frame_z_m: float = 0.030  # axis height of the base frame and cross bars above z=0
     frame_wire_radius_m: float = 0.003  # frame, cross bars, legs
     grid_wire_radius_m: float = 0.002  # grid wires along x
     grid_pitch_m: float = 0.025  # y spacing of the grid wires
     cross_bar_count: int = 3  # interior cross bars along y (besides the frame's two ends)
-    slot_count: int = 5  # slots per peg row
-    slot_pitch_m: float = 0.033  # peg centre-to-centre spacing along x
+    slot_count: int = 4  # slots per peg row
+    slot_pitch_m: float = 0.055  # peg centre-to-centre spacing along x: clear slot 5 cm
     peg_radius_m: float = 0.0025
-    peg_height_m: float = 0.11  # vertical rise of a peg's top above the grid top
+    peg_height_m: float = 0.13  # vertical rise of a peg's top above the grid top
     peg_row_y_m: float = 0.075  # |y| of the two peg rows
     peg_lean_deg: float = 0.0  # pegs lean towards -x by this angle from vertical [deg]
     slot_margin_m: float = 0.015  # x gap from the rack's -x end to the first peg's top
@@ -156,17 +155,17 @@ class Rack1Params(RackParams):
 class Rack2Params(RackParams):
     """rack-2: two runners, leaning pegs, a long side fence [m]."""
 
-    length_m: float = 0.44
+    length_m: float = 0.50
     width_m: float = 0.32
     frame_z_m: float = 0.016
     grid_pitch_m: float = 0.020
     cross_bar_count: int = 2
     slot_count: int = 4
-    slot_pitch_m: float = 0.040  # clear horizontal slot width 3.4 cm
+    slot_pitch_m: float = 0.053  # clear horizontal slot width 4.7 cm
     peg_radius_m: float = 0.003
-    peg_height_m: float = 0.14  # tall enough that a plate, concave side either way, leans ~21 deg
+    peg_height_m: float = 0.14  # tall pegs: a plate leans on them well below its rim
     peg_row_y_m: float = 0.08
-    peg_lean_deg: float = 15.0
+    peg_lean_deg: float = 8.0
     runner_width_m: float = 0.025  # along x; the runners run along y under the frame's ends
     fence_z_m: float = 0.12  # axis height of the side fence's top rail
     fence_post_count: int = 4
@@ -191,15 +190,15 @@ class Rack2Params(RackParams):
 class Rack3Params(RackParams):
     """rack-3: compact, inverted-U dividers (legs at y = +-peg_row_y_m), prongs on the open half [m]."""
 
-    length_m: float = 0.36
+    length_m: float = 0.44
     width_m: float = 0.28
     frame_z_m: float = 0.020
     grid_pitch_m: float = 0.030
     cross_bar_count: int = 2
-    slot_count: int = 5
-    slot_pitch_m: float = 0.031  # clear slot width 2.6 cm
+    slot_count: int = 4
+    slot_pitch_m: float = 0.050  # clear slot width 4.5 cm
     peg_radius_m: float = 0.0025
-    peg_height_m: float = 0.10  # height of the U's top bar axis above the grid top
+    peg_height_m: float = 0.12  # height of the U's top bar axis above the grid top
     peg_row_y_m: float = 0.06  # the U's legs
     prong_count: int = 3
     prong_radius_m: float = 0.003
@@ -376,8 +375,8 @@ def _regions(p: RackParams) -> dict[str, Region]:
     xm = slot_centres_x(p)
     half = p.slot_pitch_m / 2.0
     slots = BoxRegion(
-        (float(xm[0] - (z1 - zg) * tan - half), -SLOT_REGION_HALF_WIDTH_M, z0),
-        (float(xm[-1] - (z0 - zg) * tan + half), SLOT_REGION_HALF_WIDTH_M, z1),
+        (float(xm[0] - (z1 - zg) * tan - half), -p.peg_row_y_m, z0),
+        (float(xm[-1] - (z0 - zg) * tan + half), p.peg_row_y_m, z1),
     )
     grid = BoxRegion((0.0, -ye, gt - 0.005), (xe, ye, gt + GRID_REGION_HEIGHT_M))
     return {"slots": slots, "grid": grid}
