@@ -76,13 +76,21 @@ def start_poses(obj: Shape, locations: np.ndarray) -> np.ndarray:
     return out
 
 
-def _lower(world: PhysicsWorld, ob: Body, ab: Body, T0: np.ndarray, z_floor: float, cfg: CandidateConfig) -> tuple[np.ndarray, bool]:
-    """Lower the object from ``T0`` along -z to ``contact_gap_m`` above the first support.
+def lower_onto(
+    world: PhysicsWorld, ob: Body, ab: Body, obj: Shape, area: Shape, T0: np.ndarray, cfg: CandidateConfig
+) -> tuple[np.ndarray, bool]:
+    """Lower ``obj`` (body ``ob``) from ``T0`` along -z to ``contact_gap_m`` above the first
+    support in ``area`` (body ``ab``); returns the pose and whether a support was found.
+
+    The search stops once the object's top is below the area's bottom: nothing can hold it.
 
     Conservative advancement: a vertical drop of d cannot make two bodies at distance d
     intersect. Where the distance stays small but the object can still pass (a wire beside
     it), it advances by ``min_drop_step_m``, which is thinner than any part, and checks.
     """
+    verts = np.concatenate([p.vertices for p in obj.parts])
+    top_z = float((verts @ T0[:3, :3].T)[:, 2].max() + T0[2, 3])
+    z_floor = T0[2, 3] - (top_z - area.bounds[0, 2]) - 0.01
     T = T0.copy()
     gap = cfg.contact_gap_m
 
@@ -138,7 +146,6 @@ def generate_candidates(
     n = len(starts)
     free = np.zeros(n, dtype=bool)
     kept, supported = [], []
-    verts = np.concatenate([p.vertices for p in obj.parts])
     with PhysicsWorld(physics) as world:
         ab = world.add_static(area)
         ob = world.add_dynamic(obj)
@@ -149,10 +156,7 @@ def generate_candidates(
             if world.min_distance(ob, ab, FAR_M) < 0.0:
                 continue
             free[i] = True
-            low_z = float((verts @ T0[:3, :3].T)[:, 2].min() + T0[2, 3])
-            # stop lowering when the object is wholly below the area: nothing can hold it
-            z_floor = T0[2, 3] - (low_z - area.bounds[0, 2]) - 0.01
-            T, ok = _lower(world, ob, ab, T0, z_floor, cfg)
+            T, ok = lower_onto(world, ob, ab, obj, area, T0, cfg)
             kept.append(T)
             supported.append(ok)
         if progress is not None and n:
