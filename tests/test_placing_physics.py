@@ -89,3 +89,23 @@ def test_spoon_stands_in_the_pen_holder_and_lies_on_the_table():
     assert r.stable[0] and pref
     _, r2, pref2 = place("spoon", "flat", rot_x(np.pi / 2), [0.0, 0.0, 0.05])
     assert r2.stable[0] and pref2
+
+
+def test_a_knife_edge_balance_is_not_stable():
+    """A glass whose foot is centred on one thin wire stays in a perfectly symmetric
+    simulation when released at rest, and falls at the slightest nudge: not stable."""
+    from placebot.geometry.primitives import box_between, rod
+    from placebot.physics.config import StabilityConfig
+    from placebot.shapes.base import Shape
+
+    wire = Shape(
+        name="wire", kind="area", frame="test", params={},
+        parts=(rod([-0.2, 0.0, 0.05], [0.2, 0.0, 0.05], 0.002), box_between((-0.21, -0.005, 0.0), (-0.19, 0.005, 0.05)),
+               box_between((0.19, -0.005, 0.0), (0.21, 0.005, 0.05))),
+    )
+    martini = get_shape("martini", "object")
+    T = make_pose(np.eye(3), [0.0, 0.0, 0.052 + 0.0005])
+    at_rest = simulate_placements(martini, wire, T, StabilityConfig(perturb=False))
+    judged = simulate_placements(martini, wire, T)
+    assert at_rest.stable[0]
+    assert not judged.stable[0] and judged.stable_at_rest[0]

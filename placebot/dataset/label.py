@@ -23,7 +23,7 @@ from placebot.shapes.registry import get_shape
 
 log = logging.getLogger(__name__)
 
-LABEL_VERSION = 1
+LABEL_VERSION = 2
 """Bumped whenever candidate drawing, simulation or rules change what a seed produces."""
 
 
@@ -87,7 +87,9 @@ def label_pair(
     if progress:
         progress("simulation_total", len(cands.poses))
     res = simulate_placements(
-        obj, area, cands.poses, st.stability, progress=(lambda k: progress("simulation", k)) if progress else None
+        obj, area, cands.poses, st.stability,
+        progress=(lambda k: progress("simulation", k)) if progress else None,
+        more_work=(lambda k: progress("simulation_total", k)) if progress else None,
     )
     t2 = time.perf_counter()
     pref = preferred(obj, area, res.rest_poses)
@@ -103,6 +105,7 @@ def label_pair(
         "locations": cands.locations,
         "supported": cands.supported,
         "settled": res.settled,
+        "stable_at_rest": res.stable_at_rest if res.stable_at_rest is not None else res.stable,
         "translation_m": res.translation_m,
         "rotation_rad": res.rotation_rad,
     }

@@ -19,6 +19,13 @@ Defaults and why:
   its centre 2.6 cm and turns it 12-18 degrees; one that falls or topples moves far more.)
 - A placement that already moved ``abort_factor`` times a tolerance is unstable; its
   simulation stops there.
+- Small perturbations (paper, Features: "even better to be able to stand small
+  perturbations"): a placement stable after a release at rest is released once more with a
+  nudge, ``perturb_speed_m_s`` (5 mm/s) sideways, and must stay put again. Far less than a
+  tap; but a knife-edge balance (a glass foot centred on one wire, a disc on edge on a rod),
+  which only a perfectly symmetric simulation keeps and another engine does not, grows from
+  any nudge and falls, while a placement that is merely free to roll (a plate in a slot)
+  drifts a few millimetres.
 """
 
 from __future__ import annotations
@@ -87,12 +94,17 @@ class StabilityConfig:
     rotation_tol_deg: float = 20.0
     abort_factor: float = 3.0
     batch_size: int = 32
+    perturb: bool = True
+    perturb_speed_m_s: float = 0.005
 
     def __post_init__(self) -> None:
         _check_positive(
             self, "max_time_s", "min_time_s", "settle_window_s", "energy_delta_j_per_kg",
             "settle_speed_m_s", "translation_tol_m", "rotation_tol_deg",
         )
+        _check_nonnegative(self, "perturb_speed_m_s")
+        if not isinstance(self.perturb, bool):
+            raise PhysicsConfigError(f"StabilityConfig.perturb must be true or false, got {self.perturb!r}")
         if self.min_time_s > self.max_time_s:
             raise PhysicsConfigError(
                 f"StabilityConfig.min_time_s ({self.min_time_s}) must not exceed max_time_s ({self.max_time_s})"

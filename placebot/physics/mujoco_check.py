@@ -16,7 +16,7 @@ import numpy as np
 from placebot.geometry.transforms import quat_from_matrix, rotation_angle
 from placebot.physics.config import StabilityConfig
 from placebot.physics.errors import PhysicsError
-from placebot.physics.stability import _check_poses
+from placebot.physics.stability import _check_poses, perturbation_velocities
 from placebot.shapes.base import Shape
 
 log = logging.getLogger(__name__)
@@ -78,7 +78,7 @@ def model_xml(obj: Shape, area: Shape, copies: int, config: StabilityConfig) -> 
     return (
         '<mujoco><compiler inertiafromgeom="false"/>'
         f'<option timestep="{TIME_STEP_S}" gravity="0 0 {-config.physics.gravity_m_s2}" cone="elliptic" '
-        'impratio="10" integrator="implicitfast"/>'
+        'impratio="10" integrator="implicitfast"><flag multiccd="enable"/></option>'
         f"<asset>{''.join(assets)}</asset>"
         f"<worldbody>{''.join(area_geoms)}{''.join(bodies)}</worldbody></mujoco>"
     )
@@ -87,18 +87,32 @@ def model_xml(obj: Shape, area: Shape, copies: int, config: StabilityConfig) -> 
 def simulate_placements_mujoco(
     obj: Shape, area: Shape, T_area_object: np.ndarray, config: StabilityConfig | None = None, batch: int = 16
 ) -> MujocoResult:
-    """Simulate each placement for the stability time cap and judge it with the same thresholds."""
+    """Simulate each placement as :func:`placebot.physics.stability.simulate_placements` does
+    (a release at rest, then, for those that stayed, a release with the same nudge) and judge
+    it with the same thresholds."""
     mujoco = _import_mujoco()
     cfg = config or StabilityConfig()
     poses = _check_poses(T_area_object)
     n = len(poses)
-    rest = np.repeat(np.eye(4)[None], n, axis=0)
-    trans, rot, stable = np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool)
     if n == 0:
-        return MujocoResult(rest, trans, rot, stable)
+        e = np.zeros(0)
+        return MujocoResult(np.zeros((0, 4, 4)), e, e, np.zeros(0, dtype=bool))
     k = min(batch, n)
     model = mujoco.MjModel.from_xml_string(model_xml(obj, area, k, cfg))
     data = mujoco.MjData(model)
+    rest, trans, rot, stable = _mujoco_pass(mujoco, model, data, k, obj, poses, None, cfg)
+    if cfg.perturb and stable.any():
+        idx = np.flatnonzero(stable)
+        v, _ = perturbation_velocities(poses[idx], cfg)
+        stable[idx] = _mujoco_pass(mujoco, model, data, k, obj, poses[idx], v, cfg)[3]
+    return MujocoResult(rest, trans, rot, stable)
+
+
+def _mujoco_pass(mujoco, model, data, k: int, obj: Shape, poses: np.ndarray, velocities: np.ndarray | None,  # noqa: ANN001
+                 cfg: StabilityConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    n = len(poses)
+    rest = np.repeat(np.eye(4)[None], n, axis=0)
+    trans, rot, stable = np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool)
     steps = int(np.ceil(cfg.max_time_s / TIME_STEP_S))
     check = max(1, int(round(0.01 / TIME_STEP_S)))
     rot_tol = np.deg2rad(cfg.rotation_tol_deg)
@@ -107,34 +121,33 @@ def simulate_placements_mujoco(
         idx = list(range(start, min(start + k, n)))
         mujoco.mj_resetData(model, data)
         for c in range(k):
-            T = poses[idx[c]] if c < len(idx) else None
             adr = 7 * c
-            if T is None:
+            if c >= len(idx):
                 data.qpos[adr:adr + 3] = (100 + 5 * c, 100, 100)
                 continue
+            T = poses[idx[c]]
             q = quat_from_matrix(T[:3, :3])
             data.qpos[adr:adr + 3] = T[:3, 3]
             data.qpos[adr + 3:adr + 7] = (q[3], q[0], q[1], q[2])
+            if velocities is not None:
+                data.qvel[6 * c:6 * c + 3] = velocities[idx[c]]  # no spin: origin and COM move alike
         mujoco.mj_forward(model, data)  # xipos[b]: body b's centre of mass (body 0 is the world)
         aborted = np.zeros(len(idx), dtype=bool)
         for s in range(steps):
             mujoco.mj_step(model, data)
             if s % check == 0 or s == steps - 1:
                 for c, i in enumerate(idx):
-                    if aborted[c]:
-                        continue
-                    if np.linalg.norm(data.xipos[c + 1] - com0[i]) > cfg.abort_factor * cfg.translation_tol_m:
+                    if not aborted[c] and np.linalg.norm(data.xipos[c + 1] - com0[i]) > cfg.abort_factor * cfg.translation_tol_m:
                         aborted[c] = True
                 if aborted.all():
                     break
         for c, i in enumerate(idx):
             p = np.array(data.qpos[7 * c:7 * c + 3])
-            w, x, y, z = data.qpos[7 * c + 3:7 * c + 7]
             R = np.zeros(9)
-            mujoco.mju_quat2Mat(R, np.array([w, x, y, z]))
+            mujoco.mju_quat2Mat(R, np.array(data.qpos[7 * c + 3:7 * c + 7]))
             R = R.reshape(3, 3)
             rest[i][:3, :3], rest[i][:3, 3] = R, p
             trans[i] = np.linalg.norm(R @ obj.com_m + p - com0[i])
             rot[i] = float(rotation_angle(poses[i][:3, :3], R))
             stable[i] = (not aborted[c]) and trans[i] <= cfg.translation_tol_m and rot[i] <= rot_tol
-    return MujocoResult(rest, trans, rot, stable)
+    return rest, trans, rot, stable

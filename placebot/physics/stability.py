@@ -14,6 +14,7 @@ outputs.
 from __future__ import annotations
 
 import logging
+import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -41,6 +42,7 @@ class StabilityResult:
     stable: np.ndarray  # (N,) bool
     settled: np.ndarray  # (N,) bool: kinetic energy settled before the time cap
     sim_time_s: np.ndarray  # (N,) simulated time [s]
+    stable_at_rest: np.ndarray | None = None  # (N,) bool: stable after the release at rest alone
 
     def __len__(self) -> int:
         return len(self.stable)
@@ -57,19 +59,59 @@ def _check_poses(T_area_object: np.ndarray) -> np.ndarray:
     return T
 
 
+def perturbation_velocities(poses: np.ndarray, config: StabilityConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The nudge of each placement's second release: a horizontal velocity (N,3) [m/s] of the
+    centre of mass, and no spin (N,3) [rad/s]. Its direction is a hash of the placement
+    itself, so a placement gets the same nudge in any batch."""
+    n = len(poses)
+    theta = np.empty(n)
+    for i, T in enumerate(poses):
+        theta[i] = zlib.crc32(np.round(T, 9).tobytes()) / 2**32 * 2.0 * np.pi
+    d = np.stack([np.cos(theta), np.sin(theta), np.zeros(n)], axis=1)
+    return config.perturb_speed_m_s * d, np.zeros((n, 3))
+
+
 def simulate_placements(
     obj: Shape,
     area: Shape,
     T_area_object: np.ndarray,
     config: StabilityConfig | None = None,
     progress: Callable[[int], None] | None = None,
+    more_work: Callable[[int], None] | None = None,
 ) -> StabilityResult:
     """Simulate each placement (N,4,4) of ``obj`` in ``area`` and judge its stability.
 
-    ``progress(k)`` is called with the number of placements finished since the last call.
+    A placement is stable when it stays put after a release at rest and, with
+    ``config.perturb`` (the default), also after a release with a small nudge
+    (:func:`perturbation_velocities`): a knife-edge balance that only a perfectly symmetric
+    simulation keeps is not a placement. ``progress(k)`` reports ``k`` more simulations done;
+    ``more_work(k)`` announces ``k`` simulations beyond the first ``N`` (the nudged ones).
     """
     cfg = config or StabilityConfig()
     poses = _check_poses(T_area_object)
+    res = _simulate_pass(obj, area, poses, None, cfg, progress)
+    if not cfg.perturb or not res.stable.any():
+        return res
+    idx = np.flatnonzero(res.stable)
+    if more_work is not None:
+        more_work(len(idx))
+    v, w = perturbation_velocities(poses[idx], cfg)
+    nudged = _simulate_pass(obj, area, poses[idx], (v, w), cfg, progress)
+    stable = res.stable.copy()
+    stable[idx] = nudged.stable
+    return StabilityResult(res.rest_poses, res.translation_m, res.rotation_rad, stable, res.settled, res.sim_time_s,
+                           stable_at_rest=res.stable)
+
+
+def _simulate_pass(
+    obj: Shape,
+    area: Shape,
+    poses: np.ndarray,
+    velocities: tuple[np.ndarray, np.ndarray] | None,
+    cfg: StabilityConfig,
+    progress: Callable[[int], None] | None,
+) -> StabilityResult:
+    """One release of every placement (at rest, or with the given initial velocities)."""
     n = len(poses)
     rest = np.repeat(np.eye(4)[None], n, axis=0)
     trans = np.zeros(n)
@@ -120,6 +162,8 @@ def simulate_placements(
                 slot_item[s] = next_item
                 body = world.add_dynamic(obj, poses[next_item])
                 world.set_collision_group(body, OBJECT_GROUP, AREA_GROUP)
+                if velocities is not None:
+                    world.set_velocity(body, velocities[0][next_item], velocities[1][next_item])
                 slots[s] = body
                 next_item += 1
             else:

@@ -171,6 +171,10 @@ class PhysicsWorld:
         )
         pb.resetBaseVelocity(body.uid, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], physicsClientId=self.cid)
 
+    def set_velocity(self, body: Body, linear_m_s: np.ndarray, angular_rad_s: np.ndarray) -> None:
+        """Set the centre of mass's linear [m/s] and the angular [rad/s] velocity, world frame."""
+        pb.resetBaseVelocity(body.uid, list(map(float, linear_m_s)), list(map(float, angular_rad_s)), physicsClientId=self.cid)
+
     def pose(self, body: Body) -> np.ndarray:
         """``T_world_model`` of ``body``."""
         pos, quat = pb.getBasePositionAndOrientation(body.uid, physicsClientId=self.cid)
