@@ -53,3 +53,9 @@ def test_dataset_build_bad_pair_exits_2(tmp_path, capsys):
 def test_console_script_runs():
     r = subprocess.run([sys.executable, "-m", "placebot.cli.main", "--version"], capture_output=True, text=True)
     assert r.returncode == 0 and "placebot 0.1.0" in r.stdout
+
+
+def test_json_output_is_clean_for_pipes():
+    r = subprocess.run([sys.executable, "-m", "placebot.cli.main", "shapes", "list", "--json"], capture_output=True, text=True)
+    assert r.returncode == 0
+    assert [row["name"] for row in json.loads(r.stdout)][:2] == ["plate", "mug"]

@@ -28,6 +28,7 @@ class DatasetCommand(Command):
         c.add_argument("--split", default="both", help="train, test or both (default both)")
         c.add_argument("--per-class", type=int, default=10, help="stable and unstable placements per file (default 10)")
         c.add_argument("--seed", type=int, default=0)
+        c.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
         c.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     def run(self, args: argparse.Namespace) -> int:
@@ -35,7 +36,7 @@ class DatasetCommand(Command):
             from placebot.dataset.crosscheck import crosscheck
 
             r = crosscheck(args.data, parse_pairs(args.pairs), parse_splits(args.split), args.per_class, args.seed,
-                           show_progress=not args.no_progress)
+                           show_progress=not args.no_progress, workers=args.workers)
             print(f"{r['agree']} of {r['checked']} placements agree between PyBullet and MuJoCo "
                   f"({100 * (r['agreement'] or 0):.1f} %); report: {args.data}/crosscheck.md")
             return 0

@@ -8,7 +8,10 @@ and the confusion counts per pair.
 from __future__ import annotations
 
 import logging
+import multiprocessing as mp
+import os
 from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -35,34 +38,49 @@ def sample_indices(stable: np.ndarray, per_class: int, rng: np.random.Generator)
     return np.sort(np.concatenate(out))
 
 
+def _check_file(data: str, job: Job, per_class: int, seed: int, index: int) -> dict[str, Any]:
+    with np.load(Path(data) / job.filename) as z:
+        poses, stable = z["poses"], z["stable"]
+    rng = np.random.default_rng([seed, index])
+    idx = sample_indices(stable, per_class, rng)
+    obj, area = get_shape(job.pair.object, "object"), get_shape(job.pair.area, "area")
+    m = simulate_placements_mujoco(obj, area, poses[idx], StabilityConfig())
+    a, b = stable[idx], m.stable
+    return {
+        "pair": job.pair.key, "split": job.split, "checked": int(len(idx)),
+        "agree": int((a == b).sum()),
+        "stable_both": int((a & b).sum()), "unstable_both": int((~a & ~b).sum()),
+        "stable_pybullet_only": int((a & ~b).sum()), "stable_mujoco_only": int((~a & b).sum()),
+        "disagreeing_indices": idx[a != b].tolist(),
+    }
+
+
 def crosscheck(
     data: str | Path, pairs: Sequence[Pair], splits: Sequence[str], per_class: int = 10, seed: int = 0,
-    show_progress: bool = True,
+    show_progress: bool = True, workers: int | None = None,
 ) -> dict[str, Any]:
+    """Re-simulate a seeded sample of each pair file in MuJoCo; write and return the report."""
     d = Path(data)
-    rows = []
     jobs = [Job(p, s) for p in pairs for s in splits]
     missing = [j.filename for j in jobs if not (d / j.filename).is_file()]
     if missing:
         raise DatasetError(f"{str(d)!r} lacks {len(missing)} pair files (e.g. {missing[0]}); build them with 'placebot dataset build'")
-    cfg = StabilityConfig()
-    for j in tqdm(jobs, desc="MuJoCo cross-check", unit="pair file", disable=not show_progress):
-        with np.load(d / j.filename) as z:
-            poses, stable = z["poses"], z["stable"]
-        rng = np.random.default_rng([seed, len(rows)])
-        idx = sample_indices(stable, per_class, rng)
-        obj, area = get_shape(j.pair.object, "object"), get_shape(j.pair.area, "area")
-        m = simulate_placements_mujoco(obj, area, poses[idx], cfg)
-        a, b = stable[idx], m.stable
-        rows.append(
-            {
-                "pair": j.pair.key, "split": j.split, "checked": int(len(idx)),
-                "agree": int((a == b).sum()),
-                "stable_both": int((a & b).sum()), "unstable_both": int((~a & ~b).sum()),
-                "stable_pybullet_only": int((a & ~b).sum()), "stable_mujoco_only": int((~a & b).sum()),
-                "disagreeing_indices": idx[a != b].tolist(),
-            }
-        )
+    n = min(workers or os.cpu_count() or 1, len(jobs))
+    rows: list[dict[str, Any]] = [{}] * len(jobs)
+    bar = tqdm(total=len(jobs), desc="MuJoCo cross-check", unit="pair file", disable=not show_progress)
+    try:
+        if n <= 1:
+            for k, j in enumerate(jobs):
+                rows[k] = _check_file(str(d), j, per_class, seed, k)
+                bar.update(1)
+        else:
+            with ProcessPoolExecutor(max_workers=n, mp_context=mp.get_context("spawn")) as pool:
+                futures = {pool.submit(_check_file, str(d), j, per_class, seed, k): k for k, j in enumerate(jobs)}
+                for f in as_completed(futures):
+                    rows[futures[f]] = f.result()
+                    bar.update(1)
+    finally:
+        bar.close()
     checked = sum(r["checked"] for r in rows)
     agree = sum(r["agree"] for r in rows)
     report = {"per_class": per_class, "seed": seed, "checked": checked, "agree": agree,

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import pybullet as pb
+from placebot.physics._pybullet import connect_direct, pb
 
 from placebot.geometry.transforms import invert, make_pose, matrix_from_quat, quat_from_matrix
 from placebot.physics.config import PhysicsConfig
@@ -76,7 +76,7 @@ class PhysicsWorld:
 
     def __init__(self, config: PhysicsConfig | None = None) -> None:
         self.config = config or PhysicsConfig()
-        self.cid = pb.connect(pb.DIRECT)
+        self.cid = connect_direct()
         if self.cid < 0:
             raise PhysicsError("could not start a PyBullet DIRECT client")
         pb.resetSimulation(physicsClientId=self.cid)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-import pybullet as pb
+from placebot.physics._pybullet import connect_direct, pb
 
 from placebot.geometry.transforms import quat_from_matrix
 from placebot.io.atomic import write_bytes_atomic
@@ -46,7 +46,7 @@ def render_placements(
     n = len(poses)
     if n == 0:
         raise ValueError("nothing to render: no placements given")
-    cid = pb.connect(pb.DIRECT)
+    cid = connect_direct()
     tiles = []
     try:
         with tempfile.TemporaryDirectory(prefix="placebot-render-") as td:

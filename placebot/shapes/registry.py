@@ -47,11 +47,7 @@ def _load_all() -> None:
     if len(_FAMILIES) >= len(OBJECT_NAMES) + len(AREA_NAMES):
         return
     for mod in _FAMILY_MODULES:
-        try:
-            importlib.import_module(mod)
-        except ModuleNotFoundError as exc:  # DEV-ONLY: families still being written
-            if exc.name != mod:
-                raise
+        importlib.import_module(mod)
 
 
 def families() -> dict[str, ShapeFamily]:
