@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, fields
 
 from placebot.candidates.errors import CandidateError
+from placebot.validation import check_int, check_positive
 
 
 @dataclass(frozen=True)
@@ -37,12 +37,8 @@ class CandidateConfig:
     max_lowering_iterations: int = 400
 
     def __post_init__(self) -> None:
-        if not isinstance(self.num_locations, int) or self.num_locations < 1:
-            raise CandidateError(f"CandidateConfig.num_locations must be an integer >= 1, got {self.num_locations!r}")
-        for n in ("headroom_factor", "contact_gap_m", "min_drop_step_m", "search_tol_m"):
-            v = getattr(self, n)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-                raise CandidateError(f"CandidateConfig.{n} must be a positive finite number, got {v!r}")
+        check_int(self, "num_locations", 1, CandidateError)
+        check_positive(self, "headroom_factor", "contact_gap_m", "min_drop_step_m", "search_tol_m", error=CandidateError)
         if not (isinstance(self.surface_fraction, (int, float)) and 0.0 <= self.surface_fraction <= 1.0):
             raise CandidateError(f"CandidateConfig.surface_fraction must be in [0, 1], got {self.surface_fraction!r}")
         if self.search_tol_m >= self.contact_gap_m:

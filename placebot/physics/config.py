@@ -30,24 +30,10 @@ Defaults and why:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field, fields
 
 from placebot.physics.errors import PhysicsConfigError
-
-
-def _check_positive(obj: object, *names: str) -> None:
-    for n in names:
-        v = getattr(obj, n)
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
-            raise PhysicsConfigError(f"{type(obj).__name__}.{n} must be a positive finite number, got {v!r}")
-
-
-def _check_nonnegative(obj: object, *names: str) -> None:
-    for n in names:
-        v = getattr(obj, n)
-        if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-            raise PhysicsConfigError(f"{type(obj).__name__}.{n} must be a finite number >= 0, got {v!r}")
+from placebot.validation import check_int, check_nonnegative, check_positive
 
 
 @dataclass(frozen=True)
@@ -66,13 +52,13 @@ class PhysicsConfig:
     collision_margin_m: float = 0.0002
 
     def __post_init__(self) -> None:
-        _check_positive(self, "time_step_s", "gravity_m_s2")
-        _check_nonnegative(
+        check_positive(self, "time_step_s", "gravity_m_s2", error=PhysicsConfigError)
+        check_nonnegative(
             self, "friction", "rolling_friction", "spinning_friction", "restitution",
             "linear_damping", "angular_damping", "collision_margin_m",
+            error=PhysicsConfigError,
         )
-        if not isinstance(self.solver_iterations, int) or self.solver_iterations < 1:
-            raise PhysicsConfigError(f"PhysicsConfig.solver_iterations must be an integer >= 1, got {self.solver_iterations!r}")
+        check_int(self, "solver_iterations", 1, PhysicsConfigError)
         if self.time_step_s > 0.01:
             raise PhysicsConfigError(f"PhysicsConfig.time_step_s {self.time_step_s} s is too coarse; accepted: <= 0.01 s")
         if self.restitution > 1:
@@ -98,11 +84,12 @@ class StabilityConfig:
     perturb_speed_m_s: float = 0.005
 
     def __post_init__(self) -> None:
-        _check_positive(
+        check_positive(
             self, "max_time_s", "min_time_s", "settle_window_s", "energy_delta_j_per_kg",
             "settle_speed_m_s", "translation_tol_m", "rotation_tol_deg",
+            error=PhysicsConfigError,
         )
-        _check_nonnegative(self, "perturb_speed_m_s")
+        check_nonnegative(self, "perturb_speed_m_s", error=PhysicsConfigError)
         if not isinstance(self.perturb, bool):
             raise PhysicsConfigError(f"StabilityConfig.perturb must be true or false, got {self.perturb!r}")
         if self.min_time_s > self.max_time_s:
@@ -111,10 +98,8 @@ class StabilityConfig:
             )
         if self.abort_factor < 1:
             raise PhysicsConfigError(f"StabilityConfig.abort_factor must be >= 1, got {self.abort_factor}")
-        for n in ("check_every_steps", "batch_size"):
-            v = getattr(self, n)
-            if not isinstance(v, int) or v < 1:
-                raise PhysicsConfigError(f"StabilityConfig.{n} must be an integer >= 1, got {v!r}")
+        check_int(self, "check_every_steps", 1, PhysicsConfigError)
+        check_int(self, "batch_size", 1, PhysicsConfigError)
 
     def to_json(self) -> dict:
         out = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "physics"}

@@ -17,6 +17,7 @@ from typing import Any, ClassVar, Literal
 import numpy as np
 import trimesh
 
+from placebot import validation
 from placebot.geometry.convex import ConvexPart
 from placebot.shapes.errors import ShapeError, ShapeParamsError
 from placebot.shapes.regions import Region
@@ -26,6 +27,7 @@ log = logging.getLogger(__name__)
 Kind = Literal["object", "area"]
 KINDS: tuple[Kind, ...] = ("object", "area")
 MAX_GRIPPER_OPENING_M = 0.05
+MIN_THICKNESS_M = 0.0012  # thinnest part the simulation handles without tunnelling [m]
 
 
 @dataclass(frozen=True)
@@ -154,11 +156,22 @@ class Shape:
 
 
 def check_positive(params: object, *names: str) -> None:
-    """Raise :class:`ShapeParamsError` unless each named field of ``params`` is finite and > 0."""
-    for n in names:
-        v = getattr(params, n)
-        if not (isinstance(v, (int, float)) and np.isfinite(v) and v > 0):
-            raise ShapeParamsError(f"{type(params).__name__}.{n} must be a positive number of metres, got {v!r}")
+    """Raise :class:`ShapeParamsError` unless each named field of ``params`` is finite and > 0 [m]."""
+    validation.check_positive(params, *names, error=ShapeParamsError, what="a positive number of metres")
+
+
+def check_int(params: object, name: str, minimum: int, maximum: int | None = None) -> None:
+    """Raise :class:`ShapeParamsError` unless field ``name`` is an integer in ``[minimum, maximum]``
+    (``>= minimum`` when ``maximum`` is None); a tessellation count, for instance."""
+    validation.check_int(params, name, minimum, ShapeParamsError, maximum)
+
+
+def check_min_thickness(params: object, *names: str, tolerance_m: float = 0.0) -> None:
+    """Raise :class:`ShapeParamsError` if a named field [m] is thinner than :data:`MIN_THICKNESS_M`.
+
+    ``tolerance_m`` [m] lets a value rounded just below the minimum pass.
+    """
+    validation.check_min_thickness(params, names, MIN_THICKNESS_M, ShapeParamsError, tolerance_m=tolerance_m)
 
 
 class ShapeFamily(ABC):

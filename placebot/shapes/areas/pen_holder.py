@@ -16,7 +16,7 @@ import math
 from dataclasses import asdict, dataclass
 
 from placebot.geometry.primitives import annular_sectors, cylinder
-from placebot.shapes.base import Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Shape, ShapeFamily, check_int, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.regions import CylinderRegion
 from placebot.shapes.registry import register
@@ -38,9 +38,7 @@ class PenHolderParams:
 
     def __post_init__(self) -> None:
         check_positive(self, "outer_radius_m", "height_m", "wall_thickness_m", "base_thickness_m")
-        s = self.sectors
-        if isinstance(s, bool) or not isinstance(s, int) or not 8 <= s <= 64:
-            raise ShapeParamsError(f"PenHolderParams.sectors must be an integer in [8, 64], got {s!r}")
+        check_int(self, "sectors", 8, maximum=64)
         if self.outer_radius_m - self.wall_thickness_m < MIN_INNER_RADIUS_M:
             raise ShapeParamsError(
                 f"PenHolderParams.wall_thickness_m ({self.wall_thickness_m}) leaves an inner radius below "

@@ -37,7 +37,7 @@ import numpy as np
 
 from placebot.geometry.convex import ConvexPart
 from placebot.geometry.primitives import box_between, polyline_rods, rod
-from placebot.shapes.base import Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Shape, ShapeFamily, check_int, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.regions import BoxRegion, CylinderRegion, Region
 from placebot.shapes.registry import register
@@ -57,12 +57,6 @@ PRONG_X_MARGIN_M = 0.045
 #: Radius [m] of rack-3's ``prong_<k>`` regions about each prong, and their height above the prong's top.
 PRONG_REGION_RADIUS_M = 0.015
 PRONG_REGION_ABOVE_M = 0.12
-
-
-def _check_int(params: object, name: str, minimum: int) -> None:
-    v = getattr(params, name)
-    if isinstance(v, bool) or not isinstance(v, int) or v < minimum:
-        raise ShapeParamsError(f"{type(params).__name__}.{name} must be an integer >= {minimum}, got {v!r}")
 
 
 @dataclass(frozen=True)
@@ -100,8 +94,8 @@ class RackParams:
             "peg_row_y_m",
             "slot_margin_m",
         )
-        _check_int(self, "cross_bar_count", 0)
-        _check_int(self, "slot_count", 1)
+        check_int(self, "cross_bar_count", 0)
+        check_int(self, "slot_count", 1)
         for n in ("frame_wire_radius_m", "grid_wire_radius_m", "peg_radius_m"):
             if getattr(self, n) < MIN_WIRE_RADIUS_M:
                 raise ShapeParamsError(f"{cls}.{n} must be >= {MIN_WIRE_RADIUS_M} m (a wire), got {getattr(self, n)!r}")
@@ -173,7 +167,7 @@ class Rack2Params(RackParams):
     def __post_init__(self) -> None:
         super().__post_init__()
         check_positive(self, "runner_width_m", "fence_z_m")
-        _check_int(self, "fence_post_count", 2)
+        check_int(self, "fence_post_count", 2)
         if self.runner_width_m <= 2.0 * self.frame_wire_radius_m or self.runner_width_m >= self.length_m / 4.0:
             raise ShapeParamsError(
                 f"Rack2Params.runner_width_m ({self.runner_width_m}) must be between twice the frame wire radius "
@@ -208,7 +202,7 @@ class Rack3Params(RackParams):
     def __post_init__(self) -> None:
         super().__post_init__()
         check_positive(self, "prong_radius_m", "prong_height_m", "prong_row_y_m")
-        _check_int(self, "prong_count", 1)
+        check_int(self, "prong_count", 1)
         if self.prong_radius_m < MIN_WIRE_RADIUS_M:
             raise ShapeParamsError(
                 f"Rack3Params.prong_radius_m must be >= {MIN_WIRE_RADIUS_M} m, got {self.prong_radius_m!r}"

@@ -14,11 +14,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from placebot.geometry.primitives import annular_sectors, cylinder, revolved_shell
-from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
 
-MIN_THICKNESS_M = 0.0012  # thinnest part the simulation handles without tunnelling [m]
 CERAMIC_DENSITY_KG_M3 = 2400.0
 SECTOR_OVERLAP_RAD = 1e-3  # neighbouring sectors overlap so that their union is one solid
 FOOT_OVERLAP_M = 0.001  # the bottom disc sinks this far into the foot ring [m]
@@ -54,16 +53,10 @@ class BowlParams:
             "grasp_depth_m",
             "grasp_clearance_m",
         )
-        for n, lo in (("profile_segments", 2), ("sectors", 8), ("foot_sectors", 6)):
-            v = getattr(self, n)
-            if not isinstance(v, int) or isinstance(v, bool) or v < lo:
-                raise ShapeParamsError(f"BowlParams.{n} must be an integer >= {lo}, got {v!r}")
-        for n in ("shell_thickness_m", "foot_width_m", "foot_height_m"):
-            if getattr(self, n) < MIN_THICKNESS_M:
-                raise ShapeParamsError(
-                    f"BowlParams.{n} = {getattr(self, n)} m is thinner than {MIN_THICKNESS_M} m, "
-                    "too thin for a stable simulation"
-                )
+        check_int(self, "profile_segments", 2)
+        check_int(self, "sectors", 8)
+        check_int(self, "foot_sectors", 6)
+        check_min_thickness(self, "shell_thickness_m", "foot_width_m", "foot_height_m")
         if self.foot_width_m >= self.foot_radius_m:
             raise ShapeParamsError(
                 f"BowlParams.foot_width_m = {self.foot_width_m} m must be smaller than "

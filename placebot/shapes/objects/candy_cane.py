@@ -16,7 +16,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from placebot.geometry.primitives import polyline_rods
-from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
 
@@ -41,10 +41,8 @@ class CandyCaneParams:
         check_positive(
             self, "radius_m", "shaft_length_m", "crook_radius_m", "tail_length_m", "grasp_height_m", "grasp_clearance_m"
         )
-        for n, lo in (("arc_segments", 4), ("rod_sides", 6)):
-            v = getattr(self, n)
-            if not isinstance(v, int) or isinstance(v, bool) or v < lo:
-                raise ShapeParamsError(f"CandyCaneParams.{n} must be an integer >= {lo}, got {v!r}")
+        check_int(self, "arc_segments", 4)
+        check_int(self, "rod_sides", 6)
         if self.crook_opening_m < MIN_OPENING_M:
             raise ShapeParamsError(
                 f"CandyCaneParams.crook_radius_m = {self.crook_radius_m} m with radius_m = {self.radius_m} m leaves "

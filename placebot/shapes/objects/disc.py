@@ -13,11 +13,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from placebot.geometry.primitives import annular_sectors
-from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
 
-MIN_THICKNESS_M = 0.0012  # thinnest part the simulation handles without tunnelling [m]
 POLYCARBONATE_DENSITY_KG_M3 = 1200.0
 SECTOR_OVERLAP_RAD = 1e-3  # neighbouring sectors overlap so that their union is one solid
 
@@ -35,13 +34,9 @@ class DiscParams:
 
     def __post_init__(self) -> None:
         check_positive(self, "outer_radius_m", "hole_radius_m", "thickness_m", "grasp_depth_m", "grasp_clearance_m")
-        if not isinstance(self.sectors, int) or isinstance(self.sectors, bool) or self.sectors < 8:
-            raise ShapeParamsError(f"DiscParams.sectors must be an integer >= 8, got {self.sectors!r}")
-        if self.thickness_m < MIN_THICKNESS_M - 1e-12:
-            raise ShapeParamsError(
-                f"DiscParams.thickness_m = {self.thickness_m} m is thinner than {MIN_THICKNESS_M} m, "
-                "too thin for a stable simulation"
-            )
+        check_int(self, "sectors", 8)
+        # the default thickness is the minimum itself: let rounding noise below it pass
+        check_min_thickness(self, "thickness_m", tolerance_m=1e-12)
         if self.hole_radius_m + 0.005 > self.outer_radius_m:
             raise ShapeParamsError(
                 f"DiscParams.hole_radius_m = {self.hole_radius_m} m must be at least 5 mm smaller than "

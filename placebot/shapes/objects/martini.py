@@ -13,11 +13,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from placebot.geometry.primitives import cylinder, revolved_shell
-from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
 
-MIN_THICKNESS_M = 0.0012  # thinnest part the simulation handles without tunnelling [m]
 GLASS_DENSITY_KG_M3 = 2500.0
 SECTOR_OVERLAP_RAD = 1e-3  # neighbouring bowl sectors overlap so that their union is one solid
 
@@ -48,18 +47,8 @@ class MartiniParams:
             "bowl_thickness_m",
             "grasp_clearance_m",
         )
-        if not isinstance(self.sectors, int) or isinstance(self.sectors, bool) or self.sectors < 8:
-            raise ShapeParamsError(f"MartiniParams.sectors must be an integer >= 8, got {self.sectors!r}")
-        for n in ("foot_thickness_m", "bowl_thickness_m"):
-            if getattr(self, n) < MIN_THICKNESS_M:
-                raise ShapeParamsError(
-                    f"MartiniParams.{n} = {getattr(self, n)} m is thinner than {MIN_THICKNESS_M} m, "
-                    "too thin for a stable simulation"
-                )
-        if self.stem_radius_m < MIN_THICKNESS_M:
-            raise ShapeParamsError(
-                f"MartiniParams.stem_radius_m = {self.stem_radius_m} m is thinner than {MIN_THICKNESS_M} m"
-            )
+        check_int(self, "sectors", 8)
+        check_min_thickness(self, "foot_thickness_m", "bowl_thickness_m", "stem_radius_m")
         if self.stem_radius_m >= self.foot_radius_m:
             raise ShapeParamsError(
                 f"MartiniParams.stem_radius_m = {self.stem_radius_m} m must be smaller than "

@@ -13,11 +13,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from placebot.geometry.primitives import annular_sectors, cylinder, polyline_rods
-from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
 
-MIN_THICKNESS_M = 0.0012  # thinnest part the simulation handles without tunnelling [m]
 MIN_HANDLE_THICKNESS_M = 0.008  # a handle thinner than this is not a ceramic mug's [m]
 CERAMIC_DENSITY_KG_M3 = 2400.0
 SECTOR_OVERLAP_RAD = 1e-3  # neighbouring wall sectors overlap so that their union is one solid
@@ -53,14 +52,8 @@ class MugParams:
             "grasp_depth_m",
             "grasp_clearance_m",
         )
-        if not isinstance(self.sectors, int) or isinstance(self.sectors, bool) or self.sectors < 8:
-            raise ShapeParamsError(f"MugParams.sectors must be an integer >= 8, got {self.sectors!r}")
-        for n in ("wall_thickness_m", "bottom_thickness_m"):
-            if getattr(self, n) < MIN_THICKNESS_M:
-                raise ShapeParamsError(
-                    f"MugParams.{n} = {getattr(self, n)} m is thinner than {MIN_THICKNESS_M} m, "
-                    "too thin for a stable simulation"
-                )
+        check_int(self, "sectors", 8)
+        check_min_thickness(self, "wall_thickness_m", "bottom_thickness_m")
         if self.handle_thickness_m < MIN_HANDLE_THICKNESS_M:
             raise ShapeParamsError(
                 f"MugParams.handle_thickness_m = {self.handle_thickness_m} m must be at least "

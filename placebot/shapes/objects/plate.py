@@ -14,11 +14,10 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from placebot.geometry.primitives import cylinder, revolved_shell
-from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
 
-MIN_THICKNESS_M = 0.0012  # thinnest part the simulation handles without tunnelling [m]
 CERAMIC_DENSITY_KG_M3 = 2400.0
 SECTOR_OVERLAP_RAD = 1e-3  # neighbouring rim sectors overlap so that their union is one solid
 
@@ -49,14 +48,8 @@ class PlateParams:
             "grasp_depth_m",
             "grasp_clearance_m",
         )
-        if not isinstance(self.sectors, int) or isinstance(self.sectors, bool) or self.sectors < 8:
-            raise ShapeParamsError(f"PlateParams.sectors must be an integer >= 8, got {self.sectors!r}")
-        for n in ("base_thickness_m", "rim_thickness_m"):
-            if getattr(self, n) < MIN_THICKNESS_M:
-                raise ShapeParamsError(
-                    f"PlateParams.{n} = {getattr(self, n)} m is thinner than {MIN_THICKNESS_M} m, "
-                    "too thin for a stable simulation"
-                )
+        check_int(self, "sectors", 8)
+        check_min_thickness(self, "base_thickness_m", "rim_thickness_m")
         if self.base_radius_m + 0.01 > self.radius_m:
             raise ShapeParamsError(
                 f"PlateParams.base_radius_m = {self.base_radius_m} m must be at least 1 cm smaller than "

@@ -18,11 +18,10 @@ import numpy as np
 from placebot.geometry.convex import ConvexPart
 from placebot.geometry.primitives import box_between, cylinder, revolved_shell
 from placebot.geometry.transforms import make_pose, rot_z
-from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
 
-MIN_THICKNESS_M = 0.0012  # thinnest part the simulation handles without tunnelling [m]
 STAINLESS_DENSITY_KG_M3 = 7900.0
 SECTOR_OVERLAP_RAD = 1e-3  # neighbouring bowl sectors overlap so that their union is one solid
 NECK_OVERLAP_M = 0.001  # the handle's last step reaches this far into the bowl [m]
@@ -61,16 +60,9 @@ class SpoonParams:
             "grasp_height_m",
             "grasp_clearance_m",
         )
-        for n, lo in (("handle_steps", 1), ("sectors", 8)):
-            v = getattr(self, n)
-            if not isinstance(v, int) or isinstance(v, bool) or v < lo:
-                raise ShapeParamsError(f"SpoonParams.{n} must be an integer >= {lo}, got {v!r}")
-        for n in ("handle_thickness_m", "bowl_thickness_m", "neck_width_m"):
-            if getattr(self, n) < MIN_THICKNESS_M:
-                raise ShapeParamsError(
-                    f"SpoonParams.{n} = {getattr(self, n)} m is thinner than {MIN_THICKNESS_M} m, "
-                    "too thin for a stable simulation"
-                )
+        check_int(self, "handle_steps", 1)
+        check_int(self, "sectors", 8)
+        check_min_thickness(self, "handle_thickness_m", "bowl_thickness_m", "neck_width_m")
         for n in ("handle_width_m", "neck_width_m"):
             if getattr(self, n) >= self.bowl_width_m:
                 raise ShapeParamsError(

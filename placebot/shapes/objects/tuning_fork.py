@@ -16,11 +16,10 @@ import numpy as np
 
 from placebot.geometry.primitives import annular_sectors, box_between, cylinder
 from placebot.geometry.transforms import make_pose, rot_x
-from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_positive
+from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
 from placebot.shapes.registry import register
 
-MIN_THICKNESS_M = 0.0012  # thinnest part the simulation handles without tunnelling [m]
 STEEL_DENSITY_KG_M3 = 7850.0
 SECTOR_OVERLAP_RAD = 1e-3  # neighbouring yoke sectors overlap so that their union is one solid
 JOINT_OVERLAP_M = 0.001  # how far neighbouring parts (stem, yoke, tines) reach into each other [m]
@@ -53,16 +52,9 @@ class TuningForkParams:
             "grasp_height_m",
             "grasp_clearance_m",
         )
-        for n, lo in (("yoke_sectors", 2), ("handle_sides", 6)):
-            v = getattr(self, n)
-            if not isinstance(v, int) or isinstance(v, bool) or v < lo:
-                raise ShapeParamsError(f"TuningForkParams.{n} must be an integer >= {lo}, got {v!r}")
-        for n in ("tine_width_m", "tine_thickness_m", "tine_gap_m"):
-            if getattr(self, n) < MIN_THICKNESS_M:
-                raise ShapeParamsError(
-                    f"TuningForkParams.{n} = {getattr(self, n)} m is below {MIN_THICKNESS_M} m, "
-                    "too thin for a stable simulation"
-                )
+        check_int(self, "yoke_sectors", 2)
+        check_int(self, "handle_sides", 6)
+        check_min_thickness(self, "tine_width_m", "tine_thickness_m", "tine_gap_m")
         if self.handle_radius_m > self.yoke_outer_radius_m:
             raise ShapeParamsError(
                 f"TuningForkParams.handle_radius_m = {self.handle_radius_m} m must not exceed the yoke's outer "
