@@ -4,8 +4,10 @@ Defaults and why:
 - ``time_step_s`` 1/480 s and 50 solver iterations: thin parts (a 1.2 mm disc, 3 mm rack
   wires) rest without jitter or tunnelling at this step.
 - ``friction`` 0.5 for every contact (ceramic, glass, steel or plastic on coated wire, wood or
-  plastic is 0.3-0.6); no rolling or spinning friction, no restitution, no damping: the
-  object only loses energy through contact, as real objects do.
+  plastic is 0.3-0.6); ``rolling_friction`` 0.5 mm, the rolling resistance of hard objects on
+  hard surfaces (without it a plate standing in a slot or a glass on its side rolls on for
+  ever at the slightest push); no spinning friction, no restitution, no damping: the object
+  only loses energy through contact, as real objects do.
 - ``collision_margin_m`` 0.2 mm: Bullet inflates convex hulls by their margin; a small margin
   keeps contact 0.4 mm off the true surfaces (rest heights are checked in the tests).
 - Stability (paper, Simulation): simulate until the kinetic energy settles, i.e. its change
@@ -21,7 +23,9 @@ Defaults and why:
   simulation stops there.
 - Small perturbations (paper, Features: "even better to be able to stand small
   perturbations"): a placement stable after a release at rest is released once more with a
-  nudge, ``perturb_speed_m_s`` (5 mm/s) sideways, and must stay put again. Far less than a
+  nudge, ``perturb_speed_m_s`` (1 cm/s) sideways, and ``perturb_second_after_s`` (0.5 s) later
+  a second one at right angles (so a balance on a line is nudged across it, whatever the
+  line's direction), and must stay put again. Far less than a
   tap; but a knife-edge balance (a glass foot centred on one wire, a disc on edge on a rod),
   which only a perfectly symmetric simulation keeps and another engine does not, grows from
   any nudge and falls, while a placement that is merely free to roll (a plate in a slot)
@@ -44,7 +48,7 @@ class PhysicsConfig:
     solver_iterations: int = 50
     gravity_m_s2: float = 9.81
     friction: float = 0.5
-    rolling_friction: float = 0.0
+    rolling_friction: float = 0.0005
     spinning_friction: float = 0.0
     restitution: float = 0.0
     linear_damping: float = 0.0
@@ -81,14 +85,20 @@ class StabilityConfig:
     abort_factor: float = 3.0
     batch_size: int = 32
     perturb: bool = True
-    perturb_speed_m_s: float = 0.005
+    perturb_speed_m_s: float = 0.01
+    perturb_second_after_s: float = 0.5
 
     def __post_init__(self) -> None:
         check_positive(
             self, "max_time_s", "min_time_s", "settle_window_s", "energy_delta_j_per_kg",
-            "settle_speed_m_s", "translation_tol_m", "rotation_tol_deg",
+            "settle_speed_m_s", "translation_tol_m", "rotation_tol_deg", "perturb_second_after_s",
             error=PhysicsConfigError,
         )
+        if self.perturb_second_after_s + self.min_time_s > self.max_time_s:
+            raise PhysicsConfigError(
+                f"StabilityConfig.perturb_second_after_s ({self.perturb_second_after_s}) + min_time_s "
+                f"({self.min_time_s}) must not exceed max_time_s ({self.max_time_s})"
+            )
         check_nonnegative(self, "perturb_speed_m_s", error=PhysicsConfigError)
         if not isinstance(self.perturb, bool):
             raise PhysicsConfigError(f"StabilityConfig.perturb must be true or false, got {self.perturb!r}")

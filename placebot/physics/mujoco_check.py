@@ -16,7 +16,7 @@ import numpy as np
 from placebot.geometry.transforms import quat_from_matrix, rotation_angle
 from placebot.physics.config import StabilityConfig
 from placebot.physics.errors import PhysicsError
-from placebot.physics.stability import _check_poses, perturbation_velocities
+from placebot.physics.stability import _check_poses, perturbation_kicks
 from placebot.shapes.base import Shape
 
 log = logging.getLogger(__name__)
@@ -52,7 +52,9 @@ def _mesh_xml(prefix: str, shape: Shape) -> list[str]:
 def model_xml(obj: Shape, area: Shape, copies: int, config: StabilityConfig) -> str:
     """An MJCF model: the area fixed in the world and ``copies`` free copies of the object,
     each colliding with the area only."""
-    mu = config.physics.friction
+    ph = config.physics
+    friction = f"{ph.friction} {ph.spinning_friction} {ph.rolling_friction}"
+    condim = 6 if ph.rolling_friction > 0 else (4 if ph.spinning_friction > 0 else 3)
     evals, evecs = np.linalg.eigh(obj.inertia_kg_m2)
     if np.linalg.det(evecs) < 0:
         evecs[:, 0] = -evecs[:, 0]
@@ -62,13 +64,13 @@ def model_xml(obj: Shape, area: Shape, copies: int, config: StabilityConfig) -> 
     diag = " ".join(f"{max(e, 1e-12):.12g}" for e in evals)
     assets = _mesh_xml("a", area) + _mesh_xml("o", obj)
     area_geoms = [
-        f'<geom type="mesh" mesh="a{k}" contype="0" conaffinity="1" friction="{mu} 0 0" solref="{SOLREF}"/>'
+        f'<geom type="mesh" mesh="a{k}" contype="0" conaffinity="1" friction="{friction}" condim="{condim}" solref="{SOLREF}"/>'
         for k in range(len(area.parts))
     ]
     bodies = []
     for c in range(copies):
         geoms = "".join(
-            f'<geom type="mesh" mesh="o{k}" contype="1" conaffinity="0" friction="{mu} 0 0" solref="{SOLREF}" condim="3"/>'
+            f'<geom type="mesh" mesh="o{k}" contype="1" conaffinity="0" friction="{friction}" solref="{SOLREF}" condim="{condim}"/>'
             for k in range(len(obj.parts))
         )
         bodies.append(
@@ -88,8 +90,8 @@ def simulate_placements_mujoco(
     obj: Shape, area: Shape, T_area_object: np.ndarray, config: StabilityConfig | None = None, batch: int = 16
 ) -> MujocoResult:
     """Simulate each placement as :func:`placebot.physics.stability.simulate_placements` does
-    (a release at rest, then, for those that stayed, a release with the same nudge) and judge
-    it with the same thresholds."""
+    (a release at rest, then, for those that stayed, a release with the same two nudges) and
+    judge it with the same thresholds."""
     mujoco = _import_mujoco()
     cfg = config or StabilityConfig()
     poses = _check_poses(T_area_object)
@@ -103,12 +105,12 @@ def simulate_placements_mujoco(
     rest, trans, rot, stable = _mujoco_pass(mujoco, model, data, k, obj, poses, None, cfg)
     if cfg.perturb and stable.any():
         idx = np.flatnonzero(stable)
-        v, _ = perturbation_velocities(poses[idx], cfg)
-        stable[idx] = _mujoco_pass(mujoco, model, data, k, obj, poses[idx], v, cfg)[3]
+        stable[idx] = _mujoco_pass(mujoco, model, data, k, obj, poses[idx], perturbation_kicks(poses[idx], cfg), cfg)[3]
     return MujocoResult(rest, trans, rot, stable)
 
 
-def _mujoco_pass(mujoco, model, data, k: int, obj: Shape, poses: np.ndarray, velocities: np.ndarray | None,  # noqa: ANN001
+def _mujoco_pass(mujoco, model, data, k: int, obj: Shape, poses: np.ndarray,  # noqa: ANN001
+                 kicks: tuple[np.ndarray, np.ndarray] | None,
                  cfg: StabilityConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     n = len(poses)
     rest = np.repeat(np.eye(4)[None], n, axis=0)
@@ -129,11 +131,15 @@ def _mujoco_pass(mujoco, model, data, k: int, obj: Shape, poses: np.ndarray, vel
             q = quat_from_matrix(T[:3, :3])
             data.qpos[adr:adr + 3] = T[:3, 3]
             data.qpos[adr + 3:adr + 7] = (q[3], q[0], q[1], q[2])
-            if velocities is not None:
-                data.qvel[6 * c:6 * c + 3] = velocities[idx[c]]  # no spin: origin and COM move alike
+            if kicks is not None:
+                data.qvel[6 * c:6 * c + 3] = kicks[0][idx[c]]  # no spin: origin and COM move alike
         mujoco.mj_forward(model, data)  # xipos[b]: body b's centre of mass (body 0 is the world)
         aborted = np.zeros(len(idx), dtype=bool)
+        kick_step = int(round(cfg.perturb_second_after_s / TIME_STEP_S))
         for s in range(steps):
+            if kicks is not None and s == kick_step:
+                for c, i in enumerate(idx):
+                    data.qvel[6 * c:6 * c + 3] += kicks[1][i]
             mujoco.mj_step(model, data)
             if s % check == 0 or s == steps - 1:
                 for c, i in enumerate(idx):

@@ -59,16 +59,19 @@ def _check_poses(T_area_object: np.ndarray) -> np.ndarray:
     return T
 
 
-def perturbation_velocities(poses: np.ndarray, config: StabilityConfig) -> tuple[np.ndarray, np.ndarray]:
-    """The nudge of each placement's second release: a horizontal velocity (N,3) [m/s] of the
-    centre of mass, and no spin (N,3) [rad/s]. Its direction is a hash of the placement
-    itself, so a placement gets the same nudge in any batch."""
+def perturbation_kicks(poses: np.ndarray, config: StabilityConfig) -> tuple[np.ndarray, np.ndarray]:
+    """The two nudges of each placement's second release, horizontal velocities (N,3) [m/s]
+    of ``perturb_speed_m_s``: one at the release, one at right angles to it
+    ``perturb_second_after_s`` later, so that a balance on a line (a wire, an edge) is nudged
+    across it whatever the line's direction. The direction is a hash of the placement itself,
+    so a placement gets the same nudges in any batch."""
     n = len(poses)
     theta = np.empty(n)
     for i, T in enumerate(poses):
         theta[i] = zlib.crc32(np.round(T, 9).tobytes()) / 2**32 * 2.0 * np.pi
-    d = np.stack([np.cos(theta), np.sin(theta), np.zeros(n)], axis=1)
-    return config.perturb_speed_m_s * d, np.zeros((n, 3))
+    first = np.stack([np.cos(theta), np.sin(theta), np.zeros(n)], axis=1)
+    second = np.stack([-np.sin(theta), np.cos(theta), np.zeros(n)], axis=1)
+    return config.perturb_speed_m_s * first, config.perturb_speed_m_s * second
 
 
 def simulate_placements(
@@ -82,8 +85,8 @@ def simulate_placements(
     """Simulate each placement (N,4,4) of ``obj`` in ``area`` and judge its stability.
 
     A placement is stable when it stays put after a release at rest and, with
-    ``config.perturb`` (the default), also after a release with a small nudge
-    (:func:`perturbation_velocities`): a knife-edge balance that only a perfectly symmetric
+    ``config.perturb`` (the default), also after a release with two small nudges
+    (:func:`perturbation_kicks`): a knife-edge balance that only a perfectly symmetric
     simulation keeps is not a placement. ``progress(k)`` reports ``k`` more simulations done;
     ``more_work(k)`` announces ``k`` simulations beyond the first ``N`` (the nudged ones).
     """
@@ -95,8 +98,7 @@ def simulate_placements(
     idx = np.flatnonzero(res.stable)
     if more_work is not None:
         more_work(len(idx))
-    v, w = perturbation_velocities(poses[idx], cfg)
-    nudged = _simulate_pass(obj, area, poses[idx], (v, w), cfg, progress)
+    nudged = _simulate_pass(obj, area, poses[idx], perturbation_kicks(poses[idx], cfg), cfg, progress)
     stable = res.stable.copy()
     stable[idx] = nudged.stable
     return StabilityResult(res.rest_poses, res.translation_m, res.rotation_rad, stable, res.settled, res.sim_time_s,
@@ -107,11 +109,12 @@ def _simulate_pass(
     obj: Shape,
     area: Shape,
     poses: np.ndarray,
-    velocities: tuple[np.ndarray, np.ndarray] | None,
+    kicks: tuple[np.ndarray, np.ndarray] | None,
     cfg: StabilityConfig,
     progress: Callable[[int], None] | None,
 ) -> StabilityResult:
-    """One release of every placement (at rest, or with the given initial velocities)."""
+    """One release of every placement: at rest, or with ``kicks`` (velocities (N,3) [m/s] of
+    the centre of mass added at the release and ``perturb_second_after_s`` later)."""
     n = len(poses)
     rest = np.repeat(np.eye(4)[None], n, axis=0)
     trans = np.zeros(n)
@@ -128,6 +131,8 @@ def _simulate_pass(
     max_checks = int(np.ceil(cfg.max_time_s / check_dt))
     min_checks = int(np.ceil(cfg.min_time_s / check_dt))
     window_checks = max(1, int(np.ceil(cfg.settle_window_s / check_dt)))
+    kick_check = max(1, int(round(cfg.perturb_second_after_s / check_dt)))
+    first_done = min_checks + (kick_check if kicks is not None else 0)
     rot_tol = np.deg2rad(cfg.rotation_tol_deg)
     e_tol = cfg.energy_delta_j_per_kg * obj.mass_kg
     v_tol = cfg.settle_speed_m_s
@@ -162,8 +167,8 @@ def _simulate_pass(
                 slot_item[s] = next_item
                 body = world.add_dynamic(obj, poses[next_item])
                 world.set_collision_group(body, OBJECT_GROUP, AREA_GROUP)
-                if velocities is not None:
-                    world.set_velocity(body, velocities[0][next_item], velocities[1][next_item])
+                if kicks is not None:
+                    world.set_velocity(body, kicks[0][next_item], np.zeros(3))
                 slots[s] = body
                 next_item += 1
             else:
@@ -186,6 +191,10 @@ def _simulate_pass(
                 slot_checks[s] += 1
                 T = world.pose(body)
                 v, w = world.velocity(body)
+                if kicks is not None and slot_checks[s] == kick_check:
+                    v = v + kicks[1][i]
+                    world.set_velocity(body, v, w)
+                    slot_calm[s] = 0
                 w_model = T[:3, :3].T @ w
                 energy = 0.5 * mass * float(v @ v) + 0.5 * float(w_model @ inertia @ w_model)
                 d_energy = abs(energy - slot_energy[s])
@@ -194,7 +203,7 @@ def _simulate_pass(
                 r_err = float(rotation_angle(poses[i][:3, :3], T[:3, :3]))
                 calm = d_energy < e_tol and float(np.linalg.norm(v)) < v_tol
                 slot_calm[s] = slot_calm[s] + 1 if calm else 0
-                done_settled = slot_checks[s] >= min_checks and slot_calm[s] >= window_checks
+                done_settled = slot_checks[s] >= first_done and slot_calm[s] >= window_checks
                 aborted = t_err > cfg.abort_factor * cfg.translation_tol_m or r_err > cfg.abort_factor * rot_tol
                 capped = slot_checks[s] >= max_checks
                 if done_settled or aborted or capped:
