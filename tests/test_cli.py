@@ -59,3 +59,22 @@ def test_json_output_is_clean_for_pipes():
     r = subprocess.run([sys.executable, "-m", "placebot.cli.main", "shapes", "list", "--json"], capture_output=True, text=True)
     assert r.returncode == 0
     assert [row["name"] for row in json.loads(r.stdout)][:2] == ["plate", "mug"]
+
+
+def test_dataset_show_renders_a_picture(tmp_path, capsys):
+    from placebot.candidates.config import CandidateConfig
+    from placebot.dataset.build import build_dataset
+    from placebot.dataset.label import LabelSettings
+    from placebot.dataset.pairs import Pair
+
+    build_dataset(tmp_path, [Pair("plate", "flat")], ["train"], workers=1,
+                  settings=LabelSettings(candidates=CandidateConfig(num_locations=3)), show_progress=False)
+    assert main(["dataset", "show", "--data", str(tmp_path), "--pair", "plate:flat", "--per-class", "1"]) == 0
+    png = tmp_path / "plate__flat__train.png"
+    assert capsys.readouterr().out.strip() == str(png)
+    import cv2
+
+    img = cv2.imread(str(png))
+    assert img is not None and img.shape[0] >= 360 and img.std() > 5  # a real picture, not a blank
+    assert main(["dataset", "show", "--data", str(tmp_path), "--pair", "plate:flat", "--split", "test"]) == 2
+    assert "no pair file" in capsys.readouterr().err

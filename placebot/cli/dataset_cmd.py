@@ -14,7 +14,7 @@ class DatasetCommand(Command):
     help = "build the study's labelled dataset"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build,crosscheck}")
+        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build,crosscheck,show}")
         b = sub.add_parser("build", help="candidates and physics labels per pair and split")
         b.add_argument("--out", required=True, help="output folder")
         b.add_argument("--pairs", default=None, help="comma-separated OBJECT:AREA pairs (default: all 27)")
@@ -30,8 +30,29 @@ class DatasetCommand(Command):
         c.add_argument("--seed", type=int, default=0)
         c.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
         c.add_argument("--no-progress", action="store_true", help="no progress bar")
+        sh = sub.add_parser("show", help="pictures of a pair file's placements: valid, stable only, unstable")
+        sh.add_argument("--data", required=True, help="a built dataset folder")
+        sh.add_argument("--pair", required=True, help="OBJECT:AREA")
+        sh.add_argument("--split", default="train", choices=("train", "test"))
+        sh.add_argument("--per-class", type=int, default=4, help="placements of each kind (default 4)")
+        sh.add_argument("--out", default=None, help="PNG path (default DATA/OBJECT__AREA__SPLIT.png)")
 
     def run(self, args: argparse.Namespace) -> int:
+        if args.dataset_cmd == "show":
+            from pathlib import Path
+
+            from placebot.cli.demo_cmd import render_pair_file
+            from placebot.dataset.build import Job
+            from placebot.dataset.errors import DatasetError
+
+            (pair,) = parse_pairs(args.pair)
+            job = Job(pair, args.split)
+            npz = Path(args.data) / job.filename
+            if not npz.is_file():
+                raise DatasetError(f"no pair file {str(npz)!r}; build it with 'placebot dataset build --pairs {pair.key}'")
+            png = render_pair_file(npz, pair, Path(args.out) if args.out else npz.with_suffix(".png"), args.per_class)
+            print(png if png is not None else f"{job.filename} has no placements to show")
+            return 0
         if args.dataset_cmd == "crosscheck":
             from placebot.dataset.crosscheck import crosscheck
 

@@ -9,7 +9,7 @@ import numpy as np
 
 from placebot.cli.base import Command
 from placebot.dataset.build import build_dataset
-from placebot.dataset.pairs import parse_pairs
+from placebot.dataset.pairs import Pair, parse_pairs
 from placebot.render.placements import render_placements
 from placebot.shapes.registry import get_shape
 
@@ -23,6 +23,19 @@ def pick_examples(valid: np.ndarray, stable: np.ndarray, per_class: int = 4) -> 
             idx = idx[np.linspace(0, len(idx) - 1, per_class).round().astype(int)]
         out += [(int(i), lab) for i in idx]
     return out
+
+
+def render_pair_file(npz: Path, pair: Pair, png: Path, per_class: int = 4) -> Path | None:
+    """A contact sheet of a pair file's valid, stable-not-preferred and unstable placements."""
+    with np.load(npz) as z:
+        rest, valid, stable = z["rest_poses"], z["valid"], z["stable"]
+        trans, rot = z["translation_m"], z["rotation_rad"]
+    ex = pick_examples(valid, stable, per_class)
+    if not ex:
+        return None
+    obj, area = get_shape(pair.object, "object"), get_shape(pair.area, "area")
+    captions = [f"#{i} {lab} moved {100 * trans[i]:.1f} cm {np.degrees(rot[i]):.0f} deg" for i, lab in ex]
+    return render_placements(obj, area, rest[[i for i, _ in ex]], [lab for _, lab in ex], captions, png)
 
 
 class DemoCommand(Command):
@@ -47,15 +60,8 @@ class DemoCommand(Command):
                 f"{r['preferred']:>10} {r['valid']:>6}"
             )
         print(f"preference rule: {summary['pairs'][0]['rule']}")
-        with np.load(out / "dataset" / f"{pair.stem}__train.npz") as z:
-            rest, valid, stable = z["rest_poses"], z["valid"], z["stable"]
-            trans, rot = z["translation_m"], z["rotation_rad"]
-        ex = pick_examples(valid, stable)
-        if ex:
-            obj, area = get_shape(pair.object, "object"), get_shape(pair.area, "area")
-            captions = [f"#{i} {lab} moved {100 * trans[i]:.1f} cm {np.degrees(rot[i]):.0f} deg" for i, lab in ex]
-            png = render_placements(obj, area, rest[[i for i, _ in ex]], [lab for _, lab in ex], captions,
-                                    out / f"{pair.stem}__train.png")
+        png = render_pair_file(out / "dataset" / f"{pair.stem}__train.npz", pair, out / f"{pair.stem}__train.png")
+        if png is not None:
             print(f"picture of rest poses: {png}")
         print(f"dataset and summary: {out / 'dataset'}")
         return 0 if not summary["failures"] else 1
