@@ -34,7 +34,7 @@ class CandidateConfig:
     contact_gap_m: float = 0.0005
     min_drop_step_m: float = 0.0015
     search_tol_m: float = 0.00005
-    max_lowering_iterations: int = 400
+    max_lowering_iterations: int = 1000
 
     def __post_init__(self) -> None:
         check_int(self, "num_locations", 1, CandidateError)

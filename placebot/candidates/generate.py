@@ -16,7 +16,11 @@ from placebot.shapes.base import Shape
 
 log = logging.getLogger(__name__)
 
-FAR_M = 1.0
+NEAR_M = 0.02
+"""Distance queries look this far [m]: farther parts are culled by the broad phase, which keeps
+each query cheap; beyond it the object may drop this much at once."""
+SIGN_M = 0.001
+"""Range [m] of the queries that only need to know whether two bodies intersect."""
 
 
 @dataclass(frozen=True)
@@ -94,18 +98,19 @@ def lower_onto(
     T = T0.copy()
     gap = cfg.contact_gap_m
 
-    def dist_at(z: float) -> float:
+    def dist_at(z: float, reach_m: float = NEAR_M) -> float:
         Tz = T.copy()
         Tz[2, 3] = z
         world.set_pose(ob, Tz)
-        return world.min_distance(ob, ab, FAR_M)
+        return world.min_distance(ob, ab, reach_m)
 
     z = T0[2, 3]
     d = dist_at(z)
     for _ in range(cfg.max_lowering_iterations):
         if z < z_floor:
             return T0.copy(), False
-        step = max(d - gap, cfg.min_drop_step_m) if np.isfinite(d) else FAR_M / 2
+        # inf: nothing within NEAR_M, so a drop of almost NEAR_M is safe
+        step = max(d - gap, cfg.min_drop_step_m) if np.isfinite(d) else NEAR_M - gap
         z_new = z - step
         d_new = dist_at(z_new)
         if d_new >= 0.0:
@@ -115,11 +120,10 @@ def lower_onto(
         lo, hi = z_new, z
         while hi - lo > cfg.search_tol_m:
             mid = (lo + hi) / 2.0
-            if dist_at(mid) >= 0.0:
+            if dist_at(mid, SIGN_M) >= 0.0:
                 hi = mid
             else:
                 lo = mid
-        # back off until the gap holds (a vertical back-off of g opens at least... g * |n_z|)
         z_c = hi
         z_final = z_c + gap
         if z_final > z:
@@ -153,7 +157,7 @@ def generate_candidates(
             if progress is not None and i > 0 and i % NUM_ORIENTATIONS == 0:
                 progress(NUM_ORIENTATIONS)
             world.set_pose(ob, T0)
-            if world.min_distance(ob, ab, FAR_M) < 0.0:
+            if world.min_distance(ob, ab, SIGN_M) < 0.0:
                 continue
             free[i] = True
             T, ok = lower_onto(world, ob, ab, obj, area, T0, cfg)

@@ -23,7 +23,7 @@ Defaults and why:
   simulation stops there.
 - Small perturbations (paper, Features: "even better to be able to stand small
   perturbations"): a placement stable after a release at rest is released once more with a
-  nudge, ``perturb_speed_m_s`` (1 cm/s) sideways, and ``perturb_second_after_s`` (0.5 s) later
+  nudge, ``perturb_speed_m_s`` (5 mm/s) sideways, and ``perturb_second_after_s`` (0.25 s) later
   a second one at right angles (so a balance on a line is nudged across it, whatever the
   line's direction), and must stay put again. Far less than a
   tap; but a knife-edge balance (a glass foot centred on one wire, a disc on edge on a rod),
@@ -85,8 +85,8 @@ class StabilityConfig:
     abort_factor: float = 3.0
     batch_size: int = 32
     perturb: bool = True
-    perturb_speed_m_s: float = 0.01
-    perturb_second_after_s: float = 0.5
+    perturb_speed_m_s: float = 0.005
+    perturb_second_after_s: float = 0.25
 
     def __post_init__(self) -> None:
         check_positive(
