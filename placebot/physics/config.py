@@ -4,7 +4,7 @@ Defaults and why:
 - ``time_step_s`` 1/480 s and 50 solver iterations: thin parts (a 1.2 mm disc, 3 mm rack
   wires) rest without jitter or tunnelling at this step.
 - ``friction`` 0.5 for every contact (ceramic, glass, steel or plastic on coated wire, wood or
-  plastic is 0.3-0.6); ``rolling_friction`` 0.5 mm, the rolling resistance of hard objects on
+  plastic is 0.3-0.6); ``rolling_friction`` 0.1 mm, the rolling resistance of hard objects on
   hard surfaces (without it a plate standing in a slot or a glass on its side rolls on for
   ever at the slightest push); no spinning friction, no restitution, no damping: the object
   only loses energy through contact, as real objects do.
@@ -48,7 +48,7 @@ class PhysicsConfig:
     solver_iterations: int = 50
     gravity_m_s2: float = 9.81
     friction: float = 0.5
-    rolling_friction: float = 0.0005
+    rolling_friction: float = 0.0001
     spinning_friction: float = 0.0
     restitution: float = 0.0
     linear_damping: float = 0.0
