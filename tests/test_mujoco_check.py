@@ -42,3 +42,4 @@ def test_crosscheck_writes_a_report(tmp_path):
     saved = json.loads((tmp_path / "crosscheck.json").read_text())
     assert saved["pairs"][0]["pair"] == "plate:flat"
     assert "| plate:flat | train | 6 |" in (tmp_path / "crosscheck.md").read_text()
+    assert 0 <= r["valid_agree"] <= 6

@@ -58,8 +58,9 @@ class DatasetCommand(Command):
 
             r = crosscheck(args.data, parse_pairs(args.pairs), parse_splits(args.split), args.per_class, args.seed,
                            show_progress=not args.no_progress, workers=args.workers)
-            print(f"{r['agree']} of {r['checked']} placements agree between PyBullet and MuJoCo "
-                  f"({100 * (r['agreement'] or 0):.1f} %); report: {args.data}/crosscheck.md")
+            print(f"stable: {r['agree']} of {r['checked']} placements agree between PyBullet and MuJoCo "
+                  f"({100 * (r['agreement'] or 0):.1f} %); valid: {r['valid_agree']} agree "
+                  f"({100 * (r['valid_agreement'] or 0):.1f} %); report: {args.data}/crosscheck.md")
             return 0
         pairs = parse_pairs(args.pairs)
         splits = parse_splits(args.split)

@@ -22,6 +22,7 @@ from placebot.dataset.build import Job
 from placebot.dataset.errors import DatasetError
 from placebot.dataset.pairs import Pair
 from placebot.io.atomic import write_json_atomic, write_text_atomic
+from placebot.labels.preferences import preferred
 from placebot.physics.config import StabilityConfig
 from placebot.physics.mujoco_check import simulate_placements_mujoco
 from placebot.shapes.registry import get_shape
@@ -40,18 +41,20 @@ def sample_indices(stable: np.ndarray, per_class: int, rng: np.random.Generator)
 
 def _check_file(data: str, job: Job, per_class: int, seed: int, index: int) -> dict[str, Any]:
     with np.load(Path(data) / job.filename) as z:
-        poses, stable = z["poses"], z["stable"]
+        poses, stable, valid = z["poses"], z["stable"], z["valid"]
     rng = np.random.default_rng([seed, index])
     idx = sample_indices(stable, per_class, rng)
     obj, area = get_shape(job.pair.object, "object"), get_shape(job.pair.area, "area")
     m = simulate_placements_mujoco(obj, area, poses[idx], StabilityConfig())
     a, b = stable[idx], m.stable
+    valid_mj = m.stable & preferred(obj, area, m.rest_poses)
     return {
         "pair": job.pair.key, "split": job.split, "checked": int(len(idx)),
         "agree": int((a == b).sum()),
         "stable_both": int((a & b).sum()), "unstable_both": int((~a & ~b).sum()),
         "stable_pybullet_only": int((a & ~b).sum()), "stable_mujoco_only": int((~a & b).sum()),
         "disagreeing_indices": idx[a != b].tolist(),
+        "valid_agree": int((valid[idx] == valid_mj).sum()),
     }
 
 
@@ -83,8 +86,10 @@ def crosscheck(
         bar.close()
     checked = sum(r["checked"] for r in rows)
     agree = sum(r["agree"] for r in rows)
+    valid_agree = sum(r["valid_agree"] for r in rows)
     report = {"per_class": per_class, "seed": seed, "checked": checked, "agree": agree,
-              "agreement": agree / checked if checked else None, "pairs": rows}
+              "agreement": agree / checked if checked else None, "valid_agree": valid_agree,
+              "valid_agreement": valid_agree / checked if checked else None, "pairs": rows}
     write_json_atomic(d / "crosscheck.json", report)
     write_text_atomic(d / "crosscheck.md", crosscheck_markdown(report))
     return report
@@ -96,14 +101,17 @@ def crosscheck_markdown(r: dict[str, Any]) -> str:
         "# Stability labels: PyBullet against MuJoCo",
         "",
         f"{r['agree']} of {r['checked']} sampled placements agree ({pct:.1f} %); "
-        f"up to {r['per_class']} stable and {r['per_class']} unstable per pair file, seed {r['seed']}.",
+        f"up to {r['per_class']} stable and {r['per_class']} unstable per pair file, seed {r['seed']}. "
+        f"The valid label (stable and preferred, the rule applied to each engine's rest pose) agrees on "
+        f"{r['valid_agree']} of {r['checked']}.",
         "",
-        "| pair | split | checked | agree | stable both | unstable both | stable only in PyBullet | stable only in MuJoCo |",
-        "|---|---|---:|---:|---:|---:|---:|---:|",
+        "| pair | split | checked | stable agrees | stable both | unstable both | stable only in PyBullet | "
+        "stable only in MuJoCo | valid agrees |",
+        "|---|---|---:|---:|---:|---:|---:|---:|---:|",
     ]
     for x in r["pairs"]:
         lines.append(
             f"| {x['pair']} | {x['split']} | {x['checked']} | {x['agree']} | {x['stable_both']} | {x['unstable_both']} | "
-            f"{x['stable_pybullet_only']} | {x['stable_mujoco_only']} |"
+            f"{x['stable_pybullet_only']} | {x['stable_mujoco_only']} | {x['valid_agree']} |"
         )
     return "\n".join(lines) + "\n"
