@@ -78,3 +78,9 @@ def test_dataset_show_renders_a_picture(tmp_path, capsys):
     assert img is not None and img.shape[0] >= 360 and img.std() > 5  # a real picture, not a blank
     assert main(["dataset", "show", "--data", str(tmp_path), "--pair", "plate:flat", "--split", "test"]) == 2
     assert "no pair file" in capsys.readouterr().err
+
+
+def test_export_all(tmp_path, capsys):
+    assert main(["shapes", "export", "all", "--out", str(tmp_path)]) == 0
+    for name in OBJECT_NAMES + AREA_NAMES:
+        assert (tmp_path / f"{name}.json").is_file() and (tmp_path / f"{name}_part_00.obj").is_file()

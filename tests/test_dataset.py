@@ -89,3 +89,10 @@ def test_unwritable_output(tmp_path):
     blocker.write_text("x")
     with pytest.raises(PermissionError, match=r"output folder '.*file/sub' is not writable"):
         build_dataset(blocker / "sub", [PAIR], ["train"], workers=1, settings=SMALL, show_progress=False)
+
+
+def test_bad_worker_count(tmp_path):
+    from placebot.dataset.errors import DatasetError
+
+    with pytest.raises(DatasetError, match=r"workers must be an integer >= 1 \(or omitted for all cores\), got 0"):
+        build_dataset(tmp_path, [PAIR], ["train"], workers=0, settings=SMALL, show_progress=False)

@@ -7,6 +7,7 @@ import json
 import sys
 
 from placebot.cli.base import Command
+from placebot.io.atomic import write_json_atomic
 from placebot.physics.config import StabilityConfig
 from placebot.shapes.export import export_shape
 from placebot.shapes.registry import families, get_shape
@@ -21,7 +22,7 @@ class ShapesCommand(Command):
         ls = sub.add_parser("list", help="the objects and placing areas with their parameters")
         ls.add_argument("--json", action="store_true", help="print JSON")
         ex = sub.add_parser("export", help="write NAME.obj, NAME_part_KK.obj and NAME.json")
-        ex.add_argument("name", help="a shape name (see 'placebot shapes list') or a mesh file")
+        ex.add_argument("name", help="a shape name (see 'placebot shapes list'), 'all', or a mesh file")
         ex.add_argument("--out", required=True, help="output folder")
         ex.add_argument("--kind", choices=("object", "area"), default=None, help="kind, for a mesh file")
 
@@ -38,15 +39,14 @@ class ShapesCommand(Command):
                     params = ", ".join(f"{k}={v}" for k, v in r["params"].items())
                     print(f"{r['name']:<16} {r['kind']:<7} {r['description']}\n{'':<25}{params}")
             return 0
-        shape = get_shape(args.name, args.kind)
-        paths = export_shape(shape, args.out)
-        # the simulation settings the labels use, beside the geometry, for other simulators
-        meta = json.loads(paths[-1].read_text())
-        meta["simulation"] = StabilityConfig().to_json()
-        from placebot.io.atomic import write_json_atomic
-
-        write_json_atomic(paths[-1], meta)
-        for p in paths:
-            print(p)
-        print(f"exported {shape.name}: {len(shape.parts)} convex parts", file=sys.stderr)
+        shapes = [get_shape(n) for n in families()] if args.name == "all" else [get_shape(args.name, args.kind)]
+        for shape in shapes:
+            paths = export_shape(shape, args.out)
+            # the simulation settings the labels use, beside the geometry, for other simulators
+            meta = json.loads(paths[-1].read_text())
+            meta["simulation"] = StabilityConfig().to_json()
+            write_json_atomic(paths[-1], meta)
+            for p in paths:
+                print(p)
+            print(f"exported {shape.name}: {len(shape.parts)} convex parts", file=sys.stderr)
         return 0

@@ -92,9 +92,9 @@ def build_dataset(
     """Build (or complete) the dataset in ``out``; returns the summary."""
     st = settings or LabelSettings()
     out_dir = check_writable_dir(out)
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise DatasetError(f"workers must be an integer >= 1 (or omitted for all cores), got {workers!r}")
     nworkers = workers or os.cpu_count() or 1
-    if nworkers < 1:
-        raise DatasetError(f"workers must be >= 1, got {workers}")
     jobs = [Job(p, s) for p in pairs for s in splits]
     digests = {j: job_digest(j.pair, j.split, seed, st) for j in jobs}
     todo = [j for j in jobs if read_digest(out_dir / j.filename) != digests[j]]

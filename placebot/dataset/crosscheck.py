@@ -68,6 +68,8 @@ def crosscheck(
     missing = [j.filename for j in jobs if not (d / j.filename).is_file()]
     if missing:
         raise DatasetError(f"{str(d)!r} lacks {len(missing)} pair files (e.g. {missing[0]}); build them with 'placebot dataset build'")
+    if workers is not None and (not isinstance(workers, int) or workers < 1):
+        raise DatasetError(f"workers must be an integer >= 1 (or omitted for all cores), got {workers!r}")
     n = min(workers or os.cpu_count() or 1, len(jobs))
     rows: list[dict[str, Any]] = [{}] * len(jobs)
     bar = tqdm(total=len(jobs), desc="MuJoCo cross-check", unit="pair file", disable=not show_progress)
