@@ -55,6 +55,9 @@ def test_build_writes_labels_skips_and_is_deterministic(tmp_path):
             assert z[k].dtype == bool and z[k].shape == (n,)
         assert np.array_equal(z["valid"], z["stable"] & z["preferred"])
         assert z["valid"].any()
+        assert z["features"].shape == (n, 120) and z["features"].dtype == np.float32
+        assert np.all(np.isfinite(z["features"]))
+        assert z["object_points"].shape == (1000, 3) and z["area_points"].shape == (5000, 3)
     summary = json.loads((out / "summary.json").read_text())
     row = summary["pairs"][0]
     assert row["candidates"] == 4 * 18 and row["collision_free"] == n

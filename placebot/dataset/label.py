@@ -16,6 +16,7 @@ import numpy as np
 from placebot.candidates.config import CandidateConfig
 from placebot.candidates.generate import generate_candidates
 from placebot.dataset.pairs import Pair
+from placebot.features import NUM_FEATURES, FeatureConfig, featurize, point_clouds
 from placebot.labels.preferences import preferred, rule_for
 from placebot.physics.config import StabilityConfig
 from placebot.physics.stability import simulate_placements
@@ -23,7 +24,7 @@ from placebot.shapes.registry import get_shape
 
 log = logging.getLogger(__name__)
 
-LABEL_VERSION = 2
+LABEL_VERSION = 3
 """Bumped whenever candidate drawing, simulation or rules change what a seed produces."""
 
 
@@ -33,9 +34,14 @@ class LabelSettings:
 
     candidates: CandidateConfig = field(default_factory=CandidateConfig)
     stability: StabilityConfig = field(default_factory=StabilityConfig)
+    features: FeatureConfig = field(default_factory=FeatureConfig)
 
     def to_json(self) -> dict[str, Any]:
-        return {"candidates": self.candidates.to_json(), "stability": self.stability.to_json()}
+        return {
+            "candidates": self.candidates.to_json(),
+            "stability": self.stability.to_json(),
+            "features": self.features.to_json(),
+        }
 
 
 def split_seed(seed: int, pair: Pair, split: str) -> int:
@@ -92,6 +98,13 @@ def label_pair(
         more_work=(lambda k: progress("simulation_total", k)) if progress else None,
     )
     t2 = time.perf_counter()
+    obj_pts, area_pts = point_clouds(obj, area, st.features, s)
+    feats = (
+        featurize(obj_pts, area_pts, cands.poses, st.features)
+        if len(cands.poses)
+        else np.zeros((0, NUM_FEATURES), np.float32)
+    )
+    t3 = time.perf_counter()
     pref = preferred(obj, area, res.rest_poses)
     valid = res.stable & pref
     arrays = {
@@ -106,6 +119,9 @@ def label_pair(
         "supported": cands.supported,
         "settled": res.settled,
         "stable_at_rest": res.stable_at_rest if res.stable_at_rest is not None else res.stable,
+        "features": feats,
+        "object_points": obj_pts.astype(np.float32),
+        "area_points": area_pts.astype(np.float32),
         "translation_m": res.translation_m,
         "rotation_rad": res.rotation_rad,
     }
@@ -131,5 +147,5 @@ def label_pair(
         else:
             why = f"{stats['stable']} stable candidates, none preferred ({stats['rule']})"
         stats["failure"] = why
-    timings = {"candidates_s": t1 - t0, "simulation_s": t2 - t1, "simulated": int(len(cands.poses))}
+    timings = {"candidates_s": t1 - t0, "simulation_s": t2 - t1, "features_s": t3 - t2, "simulated": int(len(cands.poses))}
     return arrays, stats, timings
