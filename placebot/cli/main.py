@@ -12,11 +12,12 @@ from placebot import __version__
 from placebot.cli.base import Command
 from placebot.cli.dataset_cmd import DatasetCommand
 from placebot.cli.demo_cmd import DemoCommand
+from placebot.cli.rank_cmd import RankCommand
 from placebot.cli.shapes_cmd import ShapesCommand
 from placebot.cli.train_cmd import TrainCommand
 from placebot.errors import PlacebotError
 
-COMMANDS: tuple[Command, ...] = (ShapesCommand(), DatasetCommand(), TrainCommand(), DemoCommand())
+COMMANDS: tuple[Command, ...] = (ShapesCommand(), DatasetCommand(), TrainCommand(), RankCommand(), DemoCommand())
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,75 @@
+"""``placebot rank``: candidates of an object in an area, scored by a model, best first."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+
+import numpy as np
+
+from placebot.candidates.generate import generate_candidates
+from placebot.cli.base import Command
+from placebot.features import FEATURE_VERSION, FeatureConfig, featurize, point_clouds
+from placebot.labels.preferences import preferred
+from placebot.learning.model import load_model
+from placebot.physics.stability import simulate_placements
+from placebot.shapes.registry import get_shape
+
+DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "models" / "shared_all.npz"
+
+
+class RankCommand(Command):
+    name = "rank"
+    help = "rank candidate placements of an object in an area with a trained model"
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        parser.add_argument("--object", required=True, help="an object name or a mesh file")
+        parser.add_argument("--area", required=True, help="an area name or a mesh file")
+        parser.add_argument("--model", default=str(DEFAULT_MODEL), help="model file (default: the shipped model)")
+        parser.add_argument("--top", type=int, default=5, help="how many to print (default 5)")
+        parser.add_argument("--seed", type=int, default=0, help="candidate seed (default 0)")
+        parser.add_argument("--verify", action="store_true", help="simulate the top placements and report stability")
+        parser.add_argument("--json", action="store_true", help="print JSON")
+
+    def run(self, args: argparse.Namespace) -> int:
+        if args.top < 1:
+            raise SystemExit("placebot: error: --top must be at least 1")
+        t0 = time.perf_counter()
+        model = load_model(args.model, FEATURE_VERSION)
+        obj, area = get_shape(args.object, "object"), get_shape(args.area, "area")
+        cands = generate_candidates(obj, area, args.seed)
+        t1 = time.perf_counter()
+        cfg = FeatureConfig()
+        op, ap = point_clouds(obj, area, cfg, args.seed)
+        feats = featurize(op, ap, cands.poses, cfg)
+        pair = f"{obj.name}:{area.name}"
+        scores = model.scores(feats, pair)
+        order = np.argsort(-scores, kind="stable")[: args.top]
+        t2 = time.perf_counter()
+        rows = [{"rank": k + 1, "candidate": int(i), "score": float(scores[i]), "T_area_object": cands.poses[i].tolist()}
+                for k, i in enumerate(order)]
+        timings = {"candidates_s": t1 - t0, "features_and_scores_s": t2 - t1}
+        if args.verify:
+            res = simulate_placements(obj, area, cands.poses[order])
+            pref = preferred(obj, area, res.rest_poses)
+            for r, st, pf, tr, ro in zip(rows, res.stable, pref, res.translation_m, res.rotation_rad):
+                r["verify"] = {"stable": bool(st), "preferred": bool(pf), "moved_m": float(tr), "turned_deg": float(np.degrees(ro))}
+            timings["verify_s"] = time.perf_counter() - t2
+        voting = pair not in model.tasks and model.method != "joint"
+        out = {"object": obj.name, "area": area.name, "model": str(args.model), "method": model.method,
+               "scored_by": "voting over the training tasks" if voting else ("the joint model" if model.method == "joint" else "the pair's own model"),
+               "candidates": int(len(cands.poses)), "top": rows, "timings_s": timings}
+        if args.json:
+            print(json.dumps(out, indent=2))
+            return 0
+        print(f"{pair}: {len(cands.poses)} candidates, scored by {out['scored_by']} ({model.method} model {args.model})")
+        for r in rows:
+            T = np.asarray(r["T_area_object"])
+            line = f"#{r['rank']} score {r['score']:+.3f} candidate {r['candidate']} at {np.round(T[:3, 3], 3).tolist()}"
+            if "verify" in r:
+                v = r["verify"]
+                line += f"  {'stable' if v['stable'] else 'UNSTABLE'}{', preferred' if v['preferred'] else ''} (moved {100 * v['moved_m']:.1f} cm, {v['turned_deg']:.0f} deg)"
+            print(line)
+        return 0
