@@ -38,3 +38,5 @@ def test_rank_bad_input(capsys, tmp_path):
     np.savez(other, x=np.zeros(3))
     assert main(["rank", "--object", "plate", "--area", "flat", "--model", str(other)]) == 2
     assert "is not a placebot model file" in capsys.readouterr().err
+    assert main(["rank", "--object", "plate", "--area", "flat", "--top", "0"]) == 2
+    assert "--top must be at least 1, got 0" in capsys.readouterr().err

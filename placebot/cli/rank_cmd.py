@@ -13,6 +13,7 @@ from placebot.candidates.generate import generate_candidates
 from placebot.cli.base import Command
 from placebot.features import FEATURE_VERSION, FeatureConfig, featurize, point_clouds
 from placebot.labels.preferences import preferred
+from placebot.learning.errors import LearningError
 from placebot.learning.model import load_model
 from placebot.physics.stability import simulate_placements
 from placebot.shapes.registry import get_shape
@@ -35,7 +36,7 @@ class RankCommand(Command):
 
     def run(self, args: argparse.Namespace) -> int:
         if args.top < 1:
-            raise SystemExit("placebot: error: --top must be at least 1")
+            raise LearningError(f"--top must be at least 1, got {args.top}")
         t0 = time.perf_counter()
         model = load_model(args.model, FEATURE_VERSION)
         obj, area = get_shape(args.object, "object"), get_shape(args.area, "area")
