@@ -41,7 +41,7 @@ class DatasetCommand(Command):
         if args.dataset_cmd == "show":
             from pathlib import Path
 
-            from placebot.cli.demo_cmd import render_pair_file
+            from placebot.render.pair_file import render_pair_file
             from placebot.dataset.build import Job
             from placebot.dataset.errors import DatasetError
 
