@@ -1,0 +1,1 @@
+"""Motion: the Viper s850 model, kinematics, collisions, Ruckig trajectories and the place motion."""

@@ -1,0 +1,31 @@
+"""Errors of the motion layer: the robot model, inverse kinematics, collisions, trajectories, plans."""
+
+from placebot.errors import PlacebotError
+
+
+class MotionError(PlacebotError):
+    """Base of every motion error."""
+
+
+class RobotModelError(MotionError):
+    """The robot description is missing or malformed, or a name (joint, frame) is unknown."""
+
+
+class JointError(MotionError):
+    """A joint vector has the wrong length, is not finite, or lies outside the joint limits."""
+
+
+class UnreachableError(MotionError):
+    """No inverse-kinematics solution within the joint limits; the message carries the residual."""
+
+
+class CollisionError(MotionError):
+    """A configuration or a path segment is in collision; the message names the two bodies."""
+
+
+class TrajectoryError(MotionError):
+    """A trajectory could not be computed within the limits, or the limits are malformed."""
+
+
+class PlanningError(MotionError):
+    """A place motion was rejected; the message says which segment failed and why."""
