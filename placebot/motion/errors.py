@@ -29,3 +29,16 @@ class TrajectoryError(MotionError):
 
 class PlanningError(MotionError):
     """A place motion was rejected; the message says which segment failed and why."""
+
+
+class MotionLimitsError(TrajectoryError):
+    """Motion limits (velocity, acceleration, jerk, speed scale, controller rate) are malformed
+    or exceed the arm's published ceiling."""
+
+
+class JointLimitsError(MotionError):
+    """A joint-limits configuration is malformed, or it widens the robot's own limits."""
+
+
+class IKConfigError(MotionError):
+    """An inverse-kinematics setting is malformed."""
