@@ -9,13 +9,11 @@ from pathlib import Path
 
 import numpy as np
 
-from placebot.candidates.generate import generate_candidates
 from placebot.cli.base import Command
-from placebot.features import FEATURE_VERSION, FeatureConfig, featurize, point_clouds
-from placebot.labels.preferences import preferred
+from placebot.features import FEATURE_VERSION
 from placebot.learning.errors import LearningError
 from placebot.learning.model import load_model
-from placebot.physics.stability import simulate_placements
+from placebot.ranking import score_candidates, verify_placements
 from placebot.shapes.registry import get_shape
 
 DEFAULT_MODEL = Path(__file__).resolve().parents[1] / "models" / "shared_all.npz"
@@ -40,32 +38,25 @@ class RankCommand(Command):
         t0 = time.perf_counter()
         model = load_model(args.model, FEATURE_VERSION)
         obj, area = get_shape(args.object, "object"), get_shape(args.area, "area")
-        cands = generate_candidates(obj, area, args.seed)
-        t1 = time.perf_counter()
-        cfg = FeatureConfig()
-        op, ap = point_clouds(obj, area, cfg, args.seed)
-        feats = featurize(op, ap, cands.poses, cfg)
-        pair = f"{obj.name}:{area.name}"
-        scores = model.scores(feats, pair)
-        order = np.argsort(-scores, kind="stable")[: args.top]
-        t2 = time.perf_counter()
-        rows = [{"rank": k + 1, "candidate": int(i), "score": float(scores[i]), "T_area_object": cands.poses[i].tolist()}
-                for k, i in enumerate(order)]
-        timings = {"candidates_s": t1 - t0, "features_and_scores_s": t2 - t1}
+        load_s = time.perf_counter() - t0
+        scored = score_candidates(obj, area, model, args.seed)
+        top = scored.top(args.top)
+        rows = [r.to_json() for r in top]
+        timings = {"candidates_s": load_s + scored.timings_s["candidates_s"],
+                   "features_and_scores_s": scored.timings_s["features_and_scores_s"]}
         if args.verify:
-            res = simulate_placements(obj, area, cands.poses[order])
-            pref = preferred(obj, area, res.rest_poses)
-            for r, st, pf, tr, ro in zip(rows, res.stable, pref, res.translation_m, res.rotation_rad):
-                r["verify"] = {"stable": bool(st), "preferred": bool(pf), "moved_m": float(tr), "turned_deg": float(np.degrees(ro))}
+            t2 = time.perf_counter()
+            checks = verify_placements(obj, area, np.stack([r.T_area_object for r in top]))
+            for r, v in zip(rows, checks):
+                r["verify"] = v.to_json()
             timings["verify_s"] = time.perf_counter() - t2
-        voting = pair not in model.tasks and model.method != "joint"
+        pair = scored.pair
         out = {"object": obj.name, "area": area.name, "model": str(args.model), "method": model.method,
-               "scored_by": "voting over the training tasks" if voting else ("the joint model" if model.method == "joint" else "the pair's own model"),
-               "candidates": int(len(cands.poses)), "top": rows, "timings_s": timings}
+               "scored_by": scored.scored_by, "candidates": len(scored), "top": rows, "timings_s": timings}
         if args.json:
             print(json.dumps(out, indent=2))
             return 0
-        print(f"{pair}: {len(cands.poses)} candidates, scored by {out['scored_by']} ({model.method} model {args.model})")
+        print(f"{pair}: {len(scored)} candidates, scored by {out['scored_by']} ({model.method} model {args.model})")
         for r in rows:
             T = np.asarray(r["T_area_object"])
             line = f"#{r['rank']} score {r['score']:+.3f} candidate {r['candidate']} at {np.round(T[:3, 3], 3).tolist()}"

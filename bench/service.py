@@ -1,0 +1,142 @@
+"""Place-request latency per stage, against a running daemon (issue 6's goal: median under
+300 ms from a request to the first trajectory sent).
+
+    .venv/bin/python bench/service.py [--repeats 50] [--connect tcp/127.0.0.1:7447 --prefix placebot]
+
+Without ``--connect`` it starts ``placebot serve`` itself on a free loopback port (nothing
+preloaded, so the first request of each pair is measured cold, then ``--repeats`` warm ones
+with the pair's scored candidates cached). Requests are ``execute: false``, ``verify: true``,
+``top_k`` 5: until a planner and an arm node exist, ``to_planning_s`` (arrival to the start of
+planning) stands in for "to the first trajectory". Prints a Markdown table and saves
+bench/results/service.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import zenoh
+
+from placebot.io.atomic import write_json_atomic
+from placebot.service.json_payload import dumps, loads
+
+PAIRS = (("martini", "stemware-holder"), ("plate", "rack-1"), ("spoon", "pen-holder"), ("mug", "flat"))
+STAGES = ("queue_s", "rank_s", "verify_s", "to_planning_s", "total_s", "round_trip_s")
+OUT = Path(__file__).resolve().parent / "results" / "service.json"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _session(endpoint: str):
+    cfg = zenoh.Config()
+    cfg.insert_json5("mode", '"peer"')
+    cfg.insert_json5("listen/endpoints", "[]")
+    cfg.insert_json5("connect/endpoints", json.dumps([endpoint]))
+    cfg.insert_json5("scouting/multicast/enabled", "false")
+    return zenoh.open(cfg)
+
+
+def _ask(sess, prefix: str, req: dict) -> tuple[dict, float]:
+    t0 = time.perf_counter()
+    replies = list(sess.get(f"{prefix}/place", payload=dumps(req), timeout=120))
+    dt = time.perf_counter() - t0
+    reply = loads(replies[0].ok.payload.to_bytes())
+    if "error" in reply:
+        raise SystemExit(f"request failed: {reply['error']}")
+    return reply, dt
+
+
+def _start_daemon(port: int, prefix: str, tmp: Path) -> subprocess.Popen:
+    cfg = tmp / "bench.toml"
+    cfg.write_text(f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n[service]\nqueue_size = 1\n')
+    proc = subprocess.Popen([sys.executable, "-m", "placebot.cli.main", "serve", "--config", str(cfg)],
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    sess = _session(f"tcp/127.0.0.1:{port}")
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if list(sess.liveliness().get(f"{prefix}/daemon/alive", timeout=1)):
+            sess.close()
+            return proc
+        time.sleep(0.1)
+    proc.kill()
+    raise SystemExit("the daemon did not come up within 60 s")
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeats", type=int, default=50, help="warm requests per pair")
+    ap.add_argument("--connect", default=None, help="a running daemon's endpoint (default: start one)")
+    ap.add_argument("--prefix", default="placebot", help="its key prefix (with --connect)")
+    args = ap.parse_args()
+    proc = None
+    with tempfile.TemporaryDirectory() as tmp:
+        if args.connect is None:
+            port, prefix = _free_port(), f"bench-{os.getpid()}"
+            proc = _start_daemon(port, prefix, Path(tmp))
+            endpoint = f"tcp/127.0.0.1:{port}"
+        else:
+            endpoint, prefix = args.connect, args.prefix
+        sess = _session(endpoint)
+        rows, raw = [], {}
+        try:
+            for obj, area in PAIRS:
+                req = {"object": obj, "area": area, "top_k": 5, "verify": True, "execute": False}
+                cold, cold_rt = _ask(sess, prefix, req)
+                samples = {k: [] for k in STAGES}
+                for _ in range(args.repeats):
+                    r, rt = _ask(sess, prefix, req)
+                    assert r["ranking"]["cached"]
+                    for k in STAGES[:-1]:
+                        samples[k].append(r["timings_s"][k])
+                    samples["round_trip_s"].append(rt)
+                stats = {k: {"median": float(np.median(v)), "p99": float(np.percentile(v, 99))} for k, v in samples.items()}
+                rows.append({"pair": f"{obj}:{area}", "num_candidates": cold["ranking"]["num_candidates"],
+                             "cold_rank_s": cold["timings_s"]["rank_s"], "cold_round_trip_s": cold_rt,
+                             "warm": stats})
+                raw[f"{obj}:{area}"] = samples
+        finally:
+            sess.close()
+            if proc is not None:
+                proc.terminate()
+                proc.wait(timeout=30)
+    all_tp = np.concatenate([raw[p]["to_planning_s"] for p in raw])
+    result = {
+        "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
+                    "cpus": os.cpu_count(), "python": platform.python_version()},
+        "date": time.strftime("%Y-%m-%d"), "repeats": args.repeats, "top_k": 5, "pairs": rows,
+        "to_planning_all_pairs_s": {"median": float(np.median(all_tp)), "p99": float(np.percentile(all_tp, 99))},
+        "exit_code": None if proc is None else proc.returncode,
+    }
+    OUT.parent.mkdir(parents=True, exist_ok=True)
+    write_json_atomic(OUT, result)
+    ms = lambda v: f"{1000 * v:.1f}"
+    print("| pair | candidates | cold rank ms | rank ms (median / p99) | verify ms | to planning ms | round trip ms |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for r in rows:
+        w = r["warm"]
+        print(f"| {r['pair']} | {r['num_candidates']} | {ms(r['cold_rank_s'])} | {ms(w['rank_s']['median'])} / "
+              f"{ms(w['rank_s']['p99'])} | {ms(w['verify_s']['median'])} / {ms(w['verify_s']['p99'])} | "
+              f"{ms(w['to_planning_s']['median'])} / {ms(w['to_planning_s']['p99'])} | "
+              f"{ms(w['round_trip_s']['median'])} / {ms(w['round_trip_s']['p99'])} |")
+    tp = result["to_planning_all_pairs_s"]
+    print(f"\nall pairs, arrival to planning: median {ms(tp['median'])} ms, p99 {ms(tp['p99'])} ms "
+          f"({len(all_tp)} requests); saved {OUT}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

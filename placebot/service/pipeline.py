@@ -1,0 +1,187 @@
+"""One place request through the stages: rank, verify, plan, execute; the reply with the
+chosen placement, the verification, the outcome and the time of every stage.
+
+The pipeline owns no thread: the daemon's worker calls :meth:`PlacePipeline.run` for one
+request at a time, with an ``abort()`` that names the reason (``stopped``,
+``shutting_down``) once the request should end; it is polled between stages and during
+motion.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from placebot.devices.arm import Arm
+from placebot.devices.errors import ArmLostError
+from placebot.devices.gripper import Gripper
+from placebot.physics.config import StabilityConfig
+from placebot.ranking import Verification
+from placebot.service.config import DaemonConfig
+from placebot.service.errors import RequestError
+from placebot.service.pair_cache import PairCache
+from placebot.service.planner import Planner
+from placebot.service.protocol import PlaceRequest, RequestLimits
+from placebot.service.schemas import TIMING_KEYS
+from placebot.service.stages.execute import execute_stage
+from placebot.service.stages.plan import plan_stage
+from placebot.service.stages.rank import rank_stage
+from placebot.service.stages.verify import eligible, verify_stage
+from placebot.shapes.base import Shape
+from placebot.shapes.registry import OBJECT_NAMES, get_shape
+
+log = logging.getLogger(__name__)
+
+ABORT_MESSAGES = {"stopped": "a stop arrived", "shutting_down": "the daemon is shutting down"}
+
+
+class PlacePipeline:
+    """The stages over one configuration, model cache, planner and arm (either may be None)."""
+
+    def __init__(self, config: DaemonConfig, cache: PairCache, planner: Planner | None = None,
+                 arm: Arm | None = None, gripper: Gripper | None = None,
+                 stability: StabilityConfig | None = None) -> None:
+        self.config, self.cache, self.planner, self.arm, self.gripper = config, cache, planner, arm, gripper
+        self.stability = stability or StabilityConfig()
+        self._areas: dict[str, Shape] = {}
+        self.limits = RequestLimits(
+            objects=OBJECT_NAMES, areas=config.area_names, max_bytes=config.service.max_request_bytes,
+            max_top_k=config.ranking.max_top_k, default_top_k=config.ranking.default_top_k,
+            default_verify=config.verify.default,
+        )
+
+    def area_shape(self, name: str) -> tuple[Shape, str]:
+        """The configured area's shape and its geometry key (loaded once)."""
+        key = self.config.area(name).shape
+        if key not in self._areas:
+            self._areas[key] = get_shape(key, "area")
+        return self._areas[key], key
+
+    def admit(self, req: PlaceRequest) -> None:
+        """Refuse at once what cannot be done: execution without an arm or a planner."""
+        if not req.execute:
+            return
+        if self.arm is None:
+            raise RequestError("no_arm", 'execute was asked but no arm is configured (arm.driver = "none"); '
+                                         "send execute: false to rank and verify only", req.request_id)
+        if not self.arm.is_alive():
+            raise RequestError("no_arm", "execute was asked but the arm node is not alive (no liveliness token)",
+                               req.request_id)
+        if self.planner is None:
+            raise RequestError("planning_unavailable", 'execute was asked but no motion planner is configured '
+                                                       '(planning.planner = "none")', req.request_id)
+
+    def preload(self, pair: str) -> None:
+        """Score ``"object:area"`` into the cache."""
+        o, _, a = pair.partition(":")
+        area, key = self.area_shape(a)
+        self.cache.get(get_shape(o, "object"), area, key)
+
+    def run(
+        self,
+        req: PlaceRequest,
+        t_received: float,
+        abort: Callable[[], str | None] = lambda: None,
+        on_stage: Callable[[str | None], None] = lambda s: None,
+    ) -> dict[str, Any]:
+        """The reply to ``req`` received at ``t_received`` (``time.perf_counter()``); raises
+        ``RequestError`` (with the request id) when it fails, its ``timings_s`` attached."""
+        timings: dict[str, float | None] = dict.fromkeys(TIMING_KEYS)
+        timings["queue_s"] = time.perf_counter() - t_received
+        try:
+            return self._run(req, t_received, abort, on_stage, timings)
+        except RequestError as exc:
+            exc.request_id = req.request_id
+            timings["total_s"] = time.perf_counter() - t_received
+            exc.timings_s = timings  # type: ignore[attr-defined]
+            raise
+        finally:
+            on_stage(None)
+
+    def _run(self, req: PlaceRequest, t_received: float, abort: Callable[[], str | None],
+             on_stage: Callable[[str | None], None], timings: dict[str, float | None]) -> dict[str, Any]:
+        def checkpoint() -> None:
+            why = abort()
+            if why is not None:
+                raise RequestError(why, f"request {req.request_id} ended: {ABORT_MESSAGES.get(why, why)}")
+
+        checkpoint()
+        self.admit(req)  # the arm may have gone while the request waited
+        obj = get_shape(req.object, "object")
+        area, area_key = self.area_shape(req.area)
+        T_base_area = req.T_base_area if req.T_base_area is not None else self.config.area(req.area).T_base_area
+
+        on_stage("rank")
+        t = time.perf_counter()
+        scored, ranked, cached = rank_stage(self.cache, obj, area, area_key, req.top_k)
+        timings["rank_s"] = time.perf_counter() - t
+        checkpoint()
+
+        checks: list[Verification] | None = None
+        if req.verify:
+            on_stage("verify")
+            t = time.perf_counter()
+            checks = verify_stage(obj, area, ranked, self.stability)
+            timings["verify_s"] = time.perf_counter() - t
+            checkpoint()
+        order = eligible(ranked, checks)
+        timings["to_planning_s"] = time.perf_counter() - t_received
+
+        chosen_i: int | None = order[0] if order else None
+        execution = None
+        if req.execute:
+            if not order:
+                raise RequestError("no_placement", f"none of the top {req.top_k} placements of {scored.pair} is stable "
+                                                   f"and preferred in simulation; ask for a larger top_k (at most "
+                                                   f"{self.limits.max_top_k})")
+            assert self.arm is not None and self.planner is not None
+            on_stage("plan")
+            t = time.perf_counter()
+            try:
+                q = self.arm.joint_state().position_rad
+            except ArmLostError as exc:
+                raise RequestError("arm_lost", str(exc)) from exc
+            chosen_i, motion, attempts = plan_stage(self.planner, q, obj, area, T_base_area, ranked, order,
+                                                    self.config.planning.max_attempts, checkpoint)
+            timings["plan_s"] = time.perf_counter() - t
+            checkpoint()
+            on_stage("execute")
+            t = time.perf_counter()
+
+            def sent() -> None:
+                timings["to_first_trajectory_s"] = time.perf_counter() - t_received
+
+            try:
+                steps = execute_stage(self.arm, self.gripper, motion, lambda: abort() is not None, sent)
+            except RequestError as exc:
+                why = abort()
+                if exc.code == "stopped" and why is not None and why != "stopped":
+                    raise RequestError(why, f"{exc.message} ({ABORT_MESSAGES.get(why, why)})") from exc
+                raise
+            timings["execute_s"] = time.perf_counter() - t
+            execution = {"plan_attempts": attempts, "steps": steps}
+
+        rows = []
+        for i, r in enumerate(ranked):
+            rows.append(r.to_json() | {"verify": checks[i].to_json() if checks is not None else None})
+        chosen = None
+        if chosen_i is not None:
+            chosen = rows[chosen_i] | {"T_base_object": (T_base_area @ ranked[chosen_i].T_area_object).tolist()}
+        if req.execute:
+            outcome = "placed"
+        elif checks is None:
+            outcome = "ranked"
+        else:
+            outcome = "verified" if chosen is not None else "no_verified_placement"
+        timings["total_s"] = time.perf_counter() - t_received
+        return {
+            "request_id": req.request_id, "object": req.object, "area": req.area,
+            "T_base_area": np.asarray(T_base_area).tolist(),
+            "ranking": {"method": scored.method, "scored_by": scored.scored_by, "num_candidates": len(scored),
+                        "cached": cached},
+            "candidates": rows, "chosen": chosen, "outcome": outcome, "execution": execution, "timings_s": timings,
+        }

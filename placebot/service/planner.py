@@ -1,0 +1,119 @@
+"""The place-motion planner the daemon calls, as an interface: given the current joints, the
+held object, the area, the area's pose and a placement, a :class:`PlaceMotion` (joint
+trajectories and gripper actions, in order) or ``placebot.motion.errors.PlanningError``
+with the reason.
+
+The Viper s850 planner (Pinocchio IK, collision checks, Ruckig) lives in ``placebot.motion``
+and registers itself with :func:`register_planner`; configuration names it by that name, or
+by ``"module:attribute"`` of any factory ``(config) -> Planner``. ``"none"`` is no planner.
+"""
+
+from __future__ import annotations
+
+import importlib
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from placebot.devices.trajectory import JointTrajectory
+from placebot.errors import PlacebotError, choices
+from placebot.service.errors import ServiceConfigError
+from placebot.shapes.base import Shape
+
+GRIPPER_ACTIONS: tuple[str, ...] = ("open", "close")
+
+
+@dataclass(frozen=True)
+class TrajectoryStep:
+    """Move the arm along ``trajectory`` (e.g. ``approach``, ``place``, ``retreat``)."""
+
+    name: str
+    trajectory: JointTrajectory
+
+
+@dataclass(frozen=True)
+class GripperStep:
+    """Open or close the gripper to ``width_m`` [m] (None: fully), e.g. ``release``."""
+
+    name: str
+    action: str
+    width_m: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.action not in GRIPPER_ACTIONS:
+            raise ServiceConfigError(f"gripper action {self.action!r} is unknown; valid: {choices(GRIPPER_ACTIONS)}")
+
+
+Step = TrajectoryStep | GripperStep
+
+
+@dataclass(frozen=True)
+class PlaceMotion:
+    """The steps of one placement, in order; the first is a trajectory from the current joints."""
+
+    steps: tuple[Step, ...]
+
+    def __post_init__(self) -> None:
+        if not self.steps or not isinstance(self.steps[0], TrajectoryStep):
+            raise ServiceConfigError("a place motion must start with a trajectory step")
+
+
+class Planner(ABC):
+    """Plans the motion that puts the held object at a placement."""
+
+    name: str = "planner"
+
+    @abstractmethod
+    def plan(
+        self,
+        q_current_rad: np.ndarray,
+        obj: Shape,
+        area: Shape,
+        T_base_area: np.ndarray,
+        T_area_object: np.ndarray,
+    ) -> PlaceMotion:
+        """The motion from joints ``q_current_rad`` (J,) [rad] that brings ``obj`` (held at its
+        grasp) to ``T_area_object`` in ``area`` at ``T_base_area``, releases it and retreats.
+        Raises ``PlanningError`` naming the failing segment and why."""
+
+
+_PLANNERS: dict[str, Callable[[Any], Planner]] = {}
+
+
+def register_planner(name: str, factory: Callable[[Any], Planner]) -> None:
+    """Make ``factory(config) -> Planner`` available as ``planning.planner = name``."""
+    if name == "none" or ":" in name:
+        raise ServiceConfigError(f"a planner cannot be registered as {name!r} ('none' and 'module:attribute' are reserved)")
+    _PLANNERS[name] = factory
+
+
+def planner_names() -> tuple[str, ...]:
+    return ("none",) + tuple(sorted(_PLANNERS))
+
+
+def make_planner(name: str, config: Any) -> Planner | None:
+    """The planner configured as ``name`` (None for ``"none"``)."""
+    if name == "none":
+        return None
+    if name in _PLANNERS:
+        factory = _PLANNERS[name]
+    elif ":" in name:
+        module, _, attr = name.partition(":")
+        try:
+            factory = getattr(importlib.import_module(module), attr)
+        except (ImportError, AttributeError) as exc:
+            raise ServiceConfigError(f"planning.planner {name!r} cannot be imported: {exc}") from exc
+    else:
+        raise ServiceConfigError(f"unknown planner {name!r}; valid: {choices(planner_names())}, or 'module:attribute'")
+    try:
+        planner = factory(config)
+    except PlacebotError:
+        raise
+    except Exception as exc:
+        raise ServiceConfigError(f"planning.planner {name!r} could not be made: {type(exc).__name__}: {exc}") from exc
+    if not isinstance(planner, Planner):
+        raise ServiceConfigError(f"planning.planner {name!r} made a {type(planner).__name__}, not a Planner")
+    return planner

@@ -1,0 +1,130 @@
+"""JSON Schemas (draft 2020-12) of the daemon's payloads, as printed in docs/protocol.md
+(a test checks the two agree, and that the daemon's replies validate)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from placebot.devices.arm_protocol import POSE_SCHEMA
+from placebot.service.protocol import ERROR_CODES, MAX_REQUEST_ID_CHARS
+
+OUTCOMES: tuple[str, ...] = ("ranked", "verified", "no_verified_placement", "placed")
+STATUS_STATES: tuple[str, ...] = ("starting", "idle", "working", "stopping")
+STAGES: tuple[str, ...] = ("rank", "verify", "plan", "execute")
+TIMING_KEYS: tuple[str, ...] = ("queue_s", "rank_s", "verify_s", "plan_s", "execute_s", "to_planning_s",
+                                "to_first_trajectory_s", "total_s")
+
+_NUM = {"type": "number"}
+_TIME = {"type": ["number", "null"], "minimum": 0}
+_VERIFY = {
+    "type": ["object", "null"], "additionalProperties": False,
+    "required": ["stable", "preferred", "moved_m", "turned_deg"],
+    "properties": {"stable": {"type": "boolean"}, "preferred": {"type": "boolean"},
+                   "moved_m": {**_NUM, "description": "how far the centre of mass moved in simulation [m]"},
+                   "turned_deg": {**_NUM, "description": "how far the object turned in simulation [deg]"}},
+}
+_CANDIDATE_PROPS = {
+    "rank": {"type": "integer", "minimum": 1}, "candidate": {"type": "integer", "minimum": 0}, "score": _NUM,
+    "T_area_object": POSE_SCHEMA, "verify": _VERIFY,
+}
+TIMINGS_SCHEMA: dict[str, Any] = {
+    "type": "object", "additionalProperties": False, "required": list(TIMING_KEYS),
+    "description": "seconds; null for a stage that did not run. to_planning_s and to_first_trajectory_s count "
+                   "from the request's arrival",
+    "properties": {k: _TIME for k in TIMING_KEYS},
+}
+
+PLACE_REQUEST_SCHEMA: dict[str, Any] = {
+    "title": "place request", "type": "object", "additionalProperties": False, "required": ["object", "area"],
+    "properties": {
+        "request_id": {"type": "string", "minLength": 1, "maxLength": MAX_REQUEST_ID_CHARS,
+                       "description": "echoed in the reply; the daemon makes one (auto-N) when absent"},
+        "object": {"type": "string", "description": "an object name (placebot shapes list)"},
+        "area": {"type": "string", "description": "a configured area name ([areas.NAME])"},
+        "top_k": {"type": "integer", "minimum": 1, "description": "how many to rank and verify (default "
+                  "ranking.default_top_k, at most ranking.max_top_k)"},
+        "verify": {"type": "boolean", "description": "simulate the top_k in PyBullet (default verify.default)"},
+        "execute": {"type": "boolean", "description": "plan and carry out the placement (default false)"},
+        "T_base_area": {**POSE_SCHEMA, "description": "the area's pose in the base frame, overriding the configured one"},
+    },
+}
+PLACE_REPLY_SCHEMA: dict[str, Any] = {
+    "title": "place reply", "type": "object", "additionalProperties": False,
+    "required": ["request_id", "object", "area", "T_base_area", "ranking", "candidates", "chosen", "outcome",
+                 "execution", "timings_s"],
+    "properties": {
+        "request_id": {"type": "string"},
+        "object": {"type": "string"},
+        "area": {"type": "string"},
+        "T_base_area": POSE_SCHEMA,
+        "ranking": {
+            "type": "object", "additionalProperties": False,
+            "required": ["method", "scored_by", "num_candidates", "cached"],
+            "properties": {"method": {"type": "string"}, "scored_by": {"type": "string"},
+                           "num_candidates": {"type": "integer", "minimum": 0},
+                           "cached": {"type": "boolean", "description": "the pair's scored candidates were cached"}},
+        },
+        "candidates": {
+            "type": "array", "description": "the top_k, best score first",
+            "items": {"type": "object", "additionalProperties": False, "required": list(_CANDIDATE_PROPS),
+                      "properties": _CANDIDATE_PROPS},
+        },
+        "chosen": {
+            "description": "the best candidate that passed verification (the best one when verify is false); null "
+                           "when none passed",
+            "oneOf": [{"type": "null"}, {
+                "type": "object", "additionalProperties": False,
+                "required": list(_CANDIDATE_PROPS) + ["T_base_object"],
+                "properties": {**_CANDIDATE_PROPS, "T_base_object": POSE_SCHEMA},
+            }],
+        },
+        "outcome": {"enum": list(OUTCOMES)},
+        "execution": {
+            "oneOf": [{"type": "null"}, {
+                "type": "object", "additionalProperties": False, "required": ["plan_attempts", "steps"],
+                "properties": {
+                    "plan_attempts": {"type": "integer", "minimum": 1},
+                    "steps": {"type": "array", "items": {
+                        "type": "object", "additionalProperties": False, "required": ["name", "kind", "duration_s"],
+                        "properties": {"name": {"type": "string"}, "kind": {"enum": ["trajectory", "gripper"]},
+                                       "trajectory_id": {"type": "string"}, "duration_s": _NUM}}},
+                },
+            }],
+        },
+        "timings_s": TIMINGS_SCHEMA,
+    },
+}
+ERROR_REPLY_SCHEMA: dict[str, Any] = {
+    "title": "error reply", "type": "object", "additionalProperties": False, "required": ["request_id", "error"],
+    "properties": {
+        "request_id": {"type": ["string", "null"], "description": "null when the request could not be parsed"},
+        "error": {"type": "object", "additionalProperties": False, "required": ["code", "message"],
+                  "properties": {"code": {"enum": list(ERROR_CODES)}, "message": {"type": "string"}}},
+        "timings_s": TIMINGS_SCHEMA,
+    },
+}
+STATUS_SCHEMA: dict[str, Any] = {
+    "title": "daemon status", "type": "object", "additionalProperties": False,
+    "required": ["stamp_s", "state", "stage", "in_flight", "queue_length", "queue_size", "served", "arm", "uptime_s"],
+    "properties": {
+        "stamp_s": {**_NUM, "description": "UNIX time [s]"},
+        "state": {"enum": list(STATUS_STATES)},
+        "stage": {"enum": [*STAGES, None], "description": "the stage of the request in flight"},
+        "in_flight": {"type": ["string", "null"], "description": "its request_id"},
+        "queue_length": {"type": "integer", "minimum": 0},
+        "queue_size": {"type": "integer", "minimum": 1},
+        "served": {"type": "integer", "minimum": 0, "description": "replies sent since start"},
+        "arm": {"enum": ["none", "alive", "lost"]},
+        "uptime_s": {"type": "number", "minimum": 0},
+    },
+}
+STOP_REQUEST_SCHEMA: dict[str, Any] = {
+    "title": "stop", "type": "object", "additionalProperties": False,
+    "properties": {"reason": {"type": "string"}},
+    "description": "any put on the stop key stops, whatever its payload; this is the documented form",
+}
+
+SERVICE_SCHEMAS: dict[str, dict[str, Any]] = {
+    "place_request": PLACE_REQUEST_SCHEMA, "place_reply": PLACE_REPLY_SCHEMA, "error_reply": ERROR_REPLY_SCHEMA,
+    "status": STATUS_SCHEMA, "stop": STOP_REQUEST_SCHEMA,
+}
