@@ -38,6 +38,8 @@ class PlacementModel:
     solver: dict[str, Any] = field(default_factory=dict)
     S: np.ndarray | None = None
     B: np.ndarray | None = None
+    selection: dict[str, Any] = field(default_factory=dict)
+    """How the hyper-parameters were chosen (grid, rule, training-split scores), if they were."""
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -62,7 +64,7 @@ class PlacementModel:
         meta = {
             "magic": MODEL_MAGIC, "format": MODEL_FORMAT, "method": self.method, "tasks": list(self.tasks),
             "feature_version": self.feature_version, "data_digest": self.data_digest,
-            "hyper": self.hyper, "solver": self.solver,
+            "hyper": self.hyper, "solver": self.solver, "selection": self.selection,
         }
         arrays = {"W": self.W, "b": self.b, "scale_mean": self.scaler.mean, "scale_scale": self.scaler.scale}
         if self.S is not None and self.B is not None:
@@ -96,4 +98,5 @@ def load_model(path: str | Path, feature_version: int | None = None) -> Placemen
         scaler=Standardizer(arrays["scale_mean"], arrays["scale_scale"]),
         feature_version=int(meta["feature_version"]), data_digest=meta["data_digest"],
         hyper=meta.get("hyper", {}), solver=meta.get("solver", {}), S=arrays.get("S"), B=arrays.get("B"),
+        selection=meta.get("selection", {}),
     )
