@@ -8,10 +8,11 @@
    - ``ruckig``: the bare ``Ruckig.calculate`` call (input prepared beforehand);
    - ``joint_trajectory(verify=False)``: input checks, Ruckig, the numpy phase form;
    - ``joint_trajectory``: the same plus sampling at 500 Hz and checking every sample.
-2. Cartesian lines: a 10 cm line from the tool pointing down at (0.55, 0.10, 0.30) m, down by
-   10 cm while turning 20 degrees, and sideways by 10 cm, with the damped-least-squares IK and
-   Pinocchio model of tests/test_trajectory.py (the Viper from its DH table), step 2 mm,
-   checked against the line with forward kinematics. ``--repeats`` runs each; the time is
+2. Cartesian lines: a 10 cm line from the flange (``tool0``) pointing down at (0.55, 0.10,
+   0.30) m, down by 10 cm while turning 20 degrees, and sideways by 10 cm, with placebot's
+   inverse kinematics (:class:`placebot.motion.ik.InverseKinematics`, the solution nearest the
+   previous sample) on the URDF model (:class:`placebot.motion.robot_model.RobotModel`), step
+   2 mm, checked against the line with the model's forward kinematics. ``--repeats`` runs each; the time is
    split into IK, the path timing search, and the rest. Also the motion's duration, that of
    the joint-space move between the same two configurations, and the peak fraction of each
    limit used.
@@ -24,7 +25,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import sys
 import time
 from pathlib import Path
 
@@ -33,12 +33,41 @@ import ruckig
 from ruckig import DurationDiscretization, InputParameter, Result, Ruckig
 from ruckig import Trajectory as RuckigTrajectory
 
+from placebot.geometry.transforms import make_pose, rot_x, rot_z
 from placebot.io.atomic import write_json_atomic
+from placebot.motion.ik import InverseKinematics
 from placebot.motion.limits_config import MotionLimits
+from placebot.motion.robot_model import RobotModel
 from placebot.motion.trajectory import cartesian_trajectory, joint_trajectory, time_path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
-import test_trajectory as viper  # the Pinocchio Viper model and DLS IK of the tests
+
+class _Viper:
+    """The arm model, its IK on the flange frame and the lines' poses."""
+
+    def __init__(self) -> None:
+        self.robot = RobotModel()
+        self.ik = InverseKinematics(self.robot)
+        self.Q_MIN, self.Q_MAX = self.robot.limits.lower, self.robot.limits.upper
+        self.T_ABOVE = make_pose(rot_x(np.pi), [0.55, 0.10, 0.30])  # flange pointing down, 30 cm up
+        self.Q_ABOVE = self.ik.solve(self.T_ABOVE, np.radians([10.0, -60.0, 160.0, 5.0, 40.0, 0.0]), frame="tool0")
+        self.T_BELOW = make_pose(rot_z(np.radians(20.0)) @ rot_x(np.pi), [0.55, 0.10, 0.20])  # down 10 cm, turned
+        self.T_SIDE = make_pose(rot_x(np.pi), [0.55, 0.20, 0.30])  # 10 cm sideways
+
+    def ik_near(self, T_base_tool0: np.ndarray, q_near: np.ndarray) -> np.ndarray:
+        return self.ik.solve(T_base_tool0, q_near, frame="tool0")
+
+    def fk(self, q: np.ndarray) -> np.ndarray:
+        return self.robot.fk(q, "tool0")
+
+    @staticmethod
+    def deviation_from_segment_m(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """Distances [m] of points p (K,3) from the segment a-b."""
+        ab = b - a
+        s = np.clip((p - a) @ ab / (ab @ ab), 0.0, 1.0)
+        return np.linalg.norm(p - (a + s[:, None] * ab), axis=1)
+
+
+viper = _Viper()
 
 
 def _stats_us(ns: list[int]) -> dict[str, float]:
@@ -84,7 +113,7 @@ def bench_line(name: str, T_goal: np.ndarray, repeats: int, limits: MotionLimits
 
     def timed_ik(T, q_near):
         t0 = time.perf_counter_ns()
-        q = viper.dls_ik(T, q_near)
+        q = viper.ik_near(T, q_near)
         ik_ns[0] += time.perf_counter_ns() - t0
         return q
 
@@ -102,7 +131,7 @@ def bench_line(name: str, T_goal: np.ndarray, repeats: int, limits: MotionLimits
     s = traj.sample(limits.rate_hz)
     direct = joint_trajectory(viper.Q_ABOVE, s.q[-1], limits)
     T = np.stack([viper.fk(q) for q in s.q])
-    dev = viper._deviation_from_segment_m(T[:, :3, 3], viper.T_ABOVE[:3, 3], T_goal[:3, 3])
+    dev = viper.deviation_from_segment_m(T[:, :3, 3], viper.T_ABOVE[:3, 3], T_goal[:3, 3])
     peak = {
         k: float((np.abs(x) / lim).max())
         for k, x, lim in (("velocity", s.qd, limits.velocity()), ("acceleration", s.qdd, limits.acceleration()),

@@ -268,3 +268,14 @@ def test_the_systemd_unit():
     # the daemon's shutdown grace fits in systemd's stop timeout
     assert int(svc["TimeoutStopSec"]) > DaemonConfig().service.shutdown_grace_s
     assert unit["Install"]["WantedBy"] == "multi-user.target"
+
+
+def test_only_verified_placements_are_eligible_best_first():
+    from placebot.ranking import RankedPlacement, Verification
+    from placebot.service.stages.verify import eligible
+
+    ranked = [RankedPlacement(k + 1, k, 1.0 - k, np.eye(4)) for k in range(4)]
+    checks = [Verification(True, False, 0.0, 0.0), Verification(False, True, 0.1, 30.0),
+              Verification(True, True, 0.0, 1.0), Verification(True, True, 0.0, 2.0)]
+    assert eligible(ranked, checks) == [2, 3]  # the top-scored one is stable but not preferred
+    assert eligible(ranked, None) == [0, 1, 2, 3]  # without verification, all in rank order

@@ -56,7 +56,7 @@ def _viper_model() -> tuple[pin.Model, int]:
     model = pin.Model()
     parent, placement = 0, pin.SE3.Identity()
     for i, (a, d, alpha, offset) in enumerate(DH):
-        jid = model.addJoint(parent, pin.JointModelRZ(), placement, f"J{i + 1}")
+        jid = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint_{i + 1}")
         model.appendBodyToJoint(jid, pin.Inertia.FromSphere(2.0, 0.05), pin.SE3.Identity())
         placement = (
             pin.SE3(pin.utils.rotate("z", offset), np.zeros(3))
@@ -180,15 +180,15 @@ def test_motion_limits_defaults_and_speed_scale():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        ({"velocity_rad_s": (1.0,) * 5}, r"MotionLimits.velocity_rad_s must have 6 entries \[rad/s\], one per joint J1..J6, got shape \(5,\)"),
-        ({"acceleration_rad_s2": (1.0, 1.0, float("nan"), 1.0, 1.0, 1.0)}, r"MotionLimits.acceleration_rad_s2\[2\] \(J3\) must be a positive finite number \[rad/s\^2\], got nan"),
-        ({"jerk_rad_s3": (1.0, 1.0, 1.0, 1.0, 1.0, 0.0)}, r"MotionLimits.jerk_rad_s3\[5\] \(J6\) must be a positive finite number \[rad/s\^3\], got 0.0"),
-        ({"velocity_rad_s": (-1.0, 1.0, 1.0, 1.0, 1.0, 1.0)}, r"MotionLimits.velocity_rad_s\[0\] \(J1\) must be a positive finite number \[rad/s\], got -1.0"),
-        ({"velocity_rad_s": "fast"}, r"MotionLimits.velocity_rad_s must be 6 numbers \[rad/s\], one per joint J1..J6, got 'fast'"),
+        ({"velocity_rad_s": (1.0,) * 5}, r"MotionLimits.velocity_rad_s must have 6 entries \[rad/s\], one per joint joint_1..joint_6, got shape \(5,\)"),
+        ({"acceleration_rad_s2": (1.0, 1.0, float("nan"), 1.0, 1.0, 1.0)}, r"MotionLimits.acceleration_rad_s2\[2\] \(joint_3\) must be a positive finite number \[rad/s\^2\], got nan"),
+        ({"jerk_rad_s3": (1.0, 1.0, 1.0, 1.0, 1.0, 0.0)}, r"MotionLimits.jerk_rad_s3\[5\] \(joint_6\) must be a positive finite number \[rad/s\^3\], got 0.0"),
+        ({"velocity_rad_s": (-1.0, 1.0, 1.0, 1.0, 1.0, 1.0)}, r"MotionLimits.velocity_rad_s\[0\] \(joint_1\) must be a positive finite number \[rad/s\], got -1.0"),
+        ({"velocity_rad_s": "fast"}, r"MotionLimits.velocity_rad_s must be 6 numbers \[rad/s\], one per joint joint_1..joint_6, got 'fast'"),
         (
             {"velocity_rad_s": (1.0, 1.0, 1.0, 7.0, 1.0, 1.0)},
             (
-                r"MotionLimits.velocity_rad_s\[3\] \(J4\) = 7 rad/s exceeds the published ceiling of the Viper s850, "
+                r"MotionLimits.velocity_rad_s\[3\] \(joint_4\) = 7 rad/s exceeds the published ceiling of the Viper s850, "
                 r"6.54498 rad/s \(375 deg/s\); accepted: \(0, 6.54498\]"
             ),
         ),
@@ -279,11 +279,11 @@ def test_moving_start_and_overshoot_past_position_limits():
     s = traj.sample(LIMITS.rate_hz)
     assert np.allclose(s.qd[0], qd0) and np.array_equal(s.q[-1], q1) and np.all(s.qd[-1] == 0)
     assert_within_limits(s, LIMITS, LIMITS.rate_hz)
-    # J2 at 40 deg rising at 4 rad/s cannot stop before +45 deg
+    # joint_2 at 40 deg rising at 4 rad/s cannot stop before +45 deg
     up = np.radians([0.0, 40.0, 90.0, 0.0, 0.0, 0.0])
     with pytest.raises(
         TrajectoryError,
-        match=r"^the motion of J2 spans \[0.523599, 1.78203\] rad \(it overshoots from its start velocity\), "
+        match=r"^the motion of joint_2 spans \[0.523599, 1.78203\] rad \(it overshoots from its start velocity\), "
         r"outside its position limits \[-3.31613, 0.785398\] rad$",
     ):
         joint_trajectory(up, q0, LIMITS, qd_start=[0, 4.0, 0, 0, 0, 0], q_min=Q_MIN, q_max=Q_MAX)
@@ -299,7 +299,7 @@ def test_waypoints_stop_at_each():
     assert_within_limits(traj.sample(LIMITS.rate_hz), LIMITS, LIMITS.rate_hz)
     with pytest.raises(TrajectoryError, match="^waypoints must be at least 2 configurations, got 1$"):
         joint_waypoints_trajectory(wps[:1], LIMITS)
-    with pytest.raises(JointError, match=r"^waypoints\[1\] must have 6 entries, one per joint J1..J6, got shape \(5,\)$"):
+    with pytest.raises(JointError, match=r"^waypoints\[1\] must have 6 entries, one per joint joint_1..joint_6, got shape \(5,\)$"):
         joint_waypoints_trajectory([wps[0], wps[1][:5]], LIMITS)
 
 
@@ -321,27 +321,27 @@ def test_sampling_at_another_rate_ends_exactly_at_the_duration():
 @pytest.mark.parametrize(
     "args, kwargs, error, message",
     [
-        (([0.0] * 5, [0.0] * 6), {}, JointError, r"q_start must have 6 entries, one per joint J1..J6, got shape \(5,\)"),
-        (([0.0] * 6, [0, 0, float("nan"), 0, 0, 0]), {}, JointError, r"q_goal\[2\] \(J3\) is nan; expected a finite number"),
-        (([0.0] * 6, ["a"] * 6), {}, JointError, r"q_goal must be 6 numbers, one per joint J1..J6, got \['a', 'a', 'a', 'a', 'a', 'a'\]"),
+        (([0.0] * 5, [0.0] * 6), {}, JointError, r"q_start must have 6 entries, one per joint joint_1..joint_6, got shape \(5,\)"),
+        (([0.0] * 6, [0, 0, float("nan"), 0, 0, 0]), {}, JointError, r"q_goal\[2\] \(joint_3\) is nan; expected a finite number"),
+        (([0.0] * 6, ["a"] * 6), {}, JointError, r"q_goal must be 6 numbers, one per joint joint_1..joint_6, got \['a', 'a', 'a', 'a', 'a', 'a'\]"),
         (
             ([0.0] * 6, [0, 1.0, 0, 0, 0, 0]),
             {"q_min": Q_MIN, "q_max": Q_MAX},
             JointError,
-            r"q_goal\[1\] \(J2\) = 1 rad is outside its position limits \[-3.31613, 0.785398\] rad",
+            r"q_goal\[1\] \(joint_2\) = 1 rad is outside its position limits \[-3.31613, 0.785398\] rad",
         ),
         (([0.0] * 6, [0.0] * 6), {"q_min": Q_MIN}, JointError, r"give both q_min and q_max \(joint position limits \[rad\]\), or neither"),
         (
             ([0.0] * 6, [0.0] * 6),
             {"qd_start": [0, 0, 0, 0, 0, 20.0]},
             TrajectoryError,
-            r"qd_start\[5\] \(J6\) = 20 rad/s exceeds its limit 10.472 rad/s",
+            r"qd_start\[5\] \(joint_6\) = 20 rad/s exceeds its limit 10.472 rad/s",
         ),
         (
             ([0.0] * 6, [0.0] * 6),
             {"qdd_start": -30.0},
             TrajectoryError,
-            r"qdd_start\[0\] \(J1\) = -30 rad/s\^2 exceeds its limit 8.72665 rad/s\^2",
+            r"qdd_start\[0\] \(joint_1\) = -30 rad/s\^2 exceeds its limit 8.72665 rad/s\^2",
         ),
     ],
 )
@@ -360,9 +360,9 @@ def test_sample_rate_must_be_positive():
 def test_check_samples_names_the_violation():
     traj = joint_trajectory(np.zeros(6), [1.0, 0, 0, 0, 0, 0], LIMITS)
     s = traj.sample(LIMITS.rate_hz)
-    with pytest.raises(TrajectoryError, match=r"^velocity of J1 at t = 0\.\d+ s is \d\.\d+ rad/s, beyond its limit 2.18166 rad/s$"):
+    with pytest.raises(TrajectoryError, match=r"^velocity of joint_1 at t = 0\.\d+ s is \d\.\d+ rad/s, beyond its limit 2.18166 rad/s$"):
         check_samples(s, MotionLimits(speed_scale=0.5))
-    with pytest.raises(TrajectoryError, match=r"^position of J1 at t = 0\.\d+ s is 0.5\d+ rad, outside its limits \[-1, 0.5\] rad$"):
+    with pytest.raises(TrajectoryError, match=r"^position of joint_1 at t = 0\.\d+ s is 0.5\d+ rad, outside its limits \[-1, 0.5\] rad$"):
         check_samples(s, LIMITS, -np.ones(6), np.full(6, 0.5))
 
 
@@ -443,7 +443,7 @@ def _deviation_from_segment_m(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np
     return np.linalg.norm(p - (a + u[:, None] * ab), axis=1)
 
 
-T_SIDE = make_pose(rot_x(np.pi), [0.55, 0.20, 0.30])  # 10 cm sideways: J1 turns
+T_SIDE = make_pose(rot_x(np.pi), [0.55, 0.20, 0.30])  # 10 cm sideways: joint_1 turns
 
 
 @pytest.mark.parametrize("T_goal", [T_BELOW, T_SIDE], ids=["down-and-turn", "sideways"])
@@ -471,14 +471,14 @@ def test_cartesian_segment_stays_on_the_line_within_limits(T_goal):
 
 def test_cartesian_segment_within_position_limits_at_and_between_samples():
     free = cartesian_trajectory(T_ABOVE, T_BELOW, dls_ik, Q_ABOVE, LIMITS)
-    q3 = free.path.samples[:, 2]  # J3 rises by 0.4 degrees, then falls back
+    q3 = free.path.samples[:, 2]  # joint_3 rises by 0.4 degrees, then falls back
     _, hi = free.path.position_bounds()
     assert 0 < hi[2] - q3.max() < 1e-5  # the spline peaks just above the highest sample
     narrow = Q_MAX.copy()
-    narrow[1] = Q_ABOVE[1] + np.radians(5.0)  # J2 rises by 12 degrees on this line
+    narrow[1] = Q_ABOVE[1] + np.radians(5.0)  # joint_2 rises by 12 degrees on this line
     with pytest.raises(
         TrajectoryError,
-        match=r"^the IK solution at sample 23 of 50 \(s = 0.4600\) puts J2 at -0.982837 rad, outside its position "
+        match=r"^the IK solution at sample 23 of 50 \(s = 0.4600\) puts joint_2 at -0.982837 rad, outside its position "
         r"limits \[-3.31613, -0.986339\] rad$",
     ):
         cartesian_trajectory(T_ABOVE, T_BELOW, dls_ik, Q_ABOVE, LIMITS, q_min=Q_MIN, q_max=narrow)
@@ -486,7 +486,7 @@ def test_cartesian_segment_within_position_limits_at_and_between_samples():
     narrow[2] = (q3.max() + hi[2]) / 2  # every sample within, the spline between two of them not
     with pytest.raises(
         TrajectoryError,
-        match=r"^the joint path of J3 spans \[3.58689, 3.59716\] rad between samples, outside its position limits "
+        match=r"^the joint path of joint_3 spans \[3.58689, 3.59716\] rad between samples, outside its position limits "
         r"\[-0.506145, 3.59716\] rad$",
     ):
         cartesian_trajectory(T_ABOVE, T_BELOW, dls_ik, Q_ABOVE, LIMITS, q_min=Q_MIN, q_max=narrow)
@@ -505,7 +505,7 @@ def test_cartesian_configuration_flip_is_named():
     assert np.abs(fk(q_flip) - fk(Q_ABOVE)).max() < 1e-12  # a real second solution
     with pytest.raises(
         TrajectoryError,
-        match=r"^the joint path jumps at sample 7 of 50 \(s = 0.1400\): J4 moves 3.14\d rad from sample 6, more than "
+        match=r"^the joint path jumps at sample 7 of 50 \(s = 0.1400\): joint_4 moves 3.14\d rad from sample 6, more than "
         r"max_joint_step_rad = 0.1 rad \(a configuration flip or a singularity on the line\)$",
     ):
         cartesian_trajectory(T_ABOVE, T_BELOW, flipping_ik, Q_ABOVE, LIMITS)
@@ -524,7 +524,7 @@ def test_cartesian_same_pose_and_bad_inputs():
         cartesian_trajectory(nan, T_BELOW, dls_ik, Q_ABOVE, LIMITS)
     with pytest.raises(TrajectoryError, match="^step_m must be a positive finite number, got 0$"):
         cartesian_trajectory(T_ABOVE, T_BELOW, dls_ik, Q_ABOVE, LIMITS, step_m=0)
-    with pytest.raises(JointError, match=r"^ik_fn result at sample 1 must have 6 entries, one per joint J1..J6, got shape \(3,\)$"):
+    with pytest.raises(JointError, match=r"^ik_fn result at sample 1 must have 6 entries, one per joint joint_1..joint_6, got shape \(3,\)$"):
         cartesian_trajectory(T_ABOVE, T_BELOW, lambda T, q: q[:3], Q_ABOVE, LIMITS)
     with pytest.raises(TrajectoryError, match=r"^q_start is not at T_start: 54.3 mm and 0.158 rad from it; accepted: at most 1 mm and 0.01 rad$"):
         cartesian_trajectory(T_ABOVE, T_BELOW, dls_ik, Q_ABOVE + 0.05, LIMITS, fk_fn=fk)

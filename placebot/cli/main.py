@@ -12,12 +12,20 @@ from placebot import __version__
 from placebot.cli.base import Command
 from placebot.cli.dataset_cmd import DatasetCommand
 from placebot.cli.demo_cmd import DemoCommand
+from placebot.cli.evaluate_cmd import EvaluateCommand
+from placebot.cli.place_cmd import PlaceCommand
+from placebot.cli.plan_cmd import PlanCommand
 from placebot.cli.rank_cmd import RankCommand
+from placebot.cli.robot_cmd import RobotCommand
+from placebot.cli.serve_cmd import ServeCommand
 from placebot.cli.shapes_cmd import ShapesCommand
+from placebot.cli.sim_cmd import SimCommand
 from placebot.cli.train_cmd import TrainCommand
 from placebot.errors import PlacebotError
 
-COMMANDS: tuple[Command, ...] = (ShapesCommand(), DatasetCommand(), TrainCommand(), RankCommand(), DemoCommand())
+COMMANDS: tuple[Command, ...] = (ShapesCommand(), DatasetCommand(), TrainCommand(), RankCommand(),
+                                 EvaluateCommand(), DemoCommand(), ServeCommand(), PlaceCommand(), SimCommand(),
+                                 RobotCommand(), PlanCommand())
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -42,3 +42,11 @@ class JointLimitsError(MotionError):
 
 class IKConfigError(MotionError):
     """An inverse-kinematics setting is malformed."""
+
+
+class CollisionConfigError(MotionError):
+    """A collision-checking setting or the cell layout is malformed."""
+
+
+class PlaceConfigError(PlanningError):
+    """A place-motion setting is malformed."""

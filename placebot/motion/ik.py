@@ -46,8 +46,10 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from placebot.geometry.transforms import validate_pose
-from placebot.motion.errors import IKConfigError, RobotModelError, UnreachableError
+from placebot.geometry.errors import PoseError
+from placebot.geometry.transforms import rotation_angle, validate_pose
+from placebot.motion.chain_fk import ChainFK
+from placebot.motion.errors import IKConfigError, JointError, RobotModelError, TrajectoryError, UnreachableError
 from placebot.motion.kinematics import VIPER_S850_DH, DHTable
 from placebot.motion.limits import LIMIT_TOLERANCE_RAD
 from placebot.motion.robot_model import RobotModel
@@ -216,6 +218,7 @@ class InverseKinematics:
         self.config = IKConfig() if config is None else config
         self._weights = np.array(self.config.weights)
         self._frames: dict[str, tuple[int, np.ndarray]] = {}
+        self._chain = ChainFK(robot.model)
         self._lower = robot.limits.lower
         self._upper = robot.limits.upper
         # steps k = 0, 1, ... above each joint's lowest equivalent inside its range: a joint whose
@@ -233,7 +236,8 @@ class InverseKinematics:
         """The solution (6,) [rad] nearest to ``q_current`` (6,) [rad] (see :meth:`solve_all`)."""
         return self.solve_all(T_base_frame, frame, q_current)[0]
 
-    def solve_all(self, T_base_frame: np.ndarray, frame: str = "tcp", q_current: object | None = None) -> np.ndarray:
+    def solve_all(self, T_base_frame: np.ndarray, frame: str = "tcp", q_current: object | None = None,
+                  *, fallback: bool = True) -> np.ndarray:
         """Every distinct solution (k,6) [rad] within the joint limits for ``T_base_<frame>``,
         sorted by weighted distance to ``q_current`` (in branch order without it).
 
@@ -241,7 +245,9 @@ class InverseKinematics:
         rigid 4x4 transform, :class:`JointError` for a bad ``q_current`` (wrong length, not
         finite, outside the limits), :class:`RobotModelError` for an unknown frame or one not
         fixed to the flange, and :class:`UnreachableError` when no solution exists within the
-        limits (with the best residual found)."""
+        limits (with the best residual found). ``fallback=False`` skips the numerical search
+        when the closed form has no solution within the limits (fast: a pose reachable only on
+        a singular continuum then counts as unreachable)."""
         T = validate_pose(T_base_frame, f"T_base_{frame}")
         qc = None if q_current is None else self.robot.check_joints(q_current, "q_current")
         fid, T_frame_tool0 = self._frame(frame)
@@ -255,6 +261,8 @@ class InverseKinematics:
                 found.append(q)
         sols = self._within_limits(found, outside)
         if len(sols) == 0:
+            if not fallback:
+                raise UnreachableError(self._unreachable_message(frame, T, None, outside))
             seeds = ([qc] if qc is not None else []) + [np.clip(b, self._lower, self._upper) for b in branches]
             sols, best = self._fallback(target, fid, seeds)
             if len(sols) == 0:
@@ -263,6 +271,79 @@ class InverseKinematics:
         if qc is not None and len(sols) > 1:
             sols = sols[np.argsort(self.distance(sols, qc), kind="stable")]
         return sols
+
+    def track(
+        self,
+        T_base_frame: np.ndarray,
+        q_start: object,
+        frame: str = "tcp",
+        max_joint_step_rad: float = 0.1,
+    ) -> np.ndarray:
+        """Joint vectors (K,6) [rad] that follow the poses ``T_base_<frame>`` (K,4,4) of a
+        path, starting at ``q_start`` (6,) [rad], which must be at the first pose.
+
+        Each pose takes the closed-form solution (all 8 branches, vectorized over the path)
+        nearest (weighted) to the previous sample, each joint moved to its 2 pi equivalent
+        nearest the previous one, so the path is continuous; a solution missing the pose by more
+        than the refinement thresholds is refined with Pinocchio as in :meth:`solve_all`.
+        Raises :class:`UnreachableError` where no branch reaches a pose (or ``q_start`` is not
+        at the first pose), :class:`JointError` where the continuous solution leaves the joint
+        limits, and :class:`TrajectoryError` where a joint would move more than
+        ``max_joint_step_rad`` [rad] between samples (a singularity or a configuration flip on
+        the path); each message names the sample.
+        """
+        T = np.asarray(T_base_frame, dtype=float)
+        if T.ndim != 3 or T.shape[1:] != (4, 4) or len(T) < 1:
+            raise PoseError(f"T_base_{frame} path has shape {T.shape}; expected (K, 4, 4) poses with K >= 1")
+        if not np.all(np.isfinite(T)):
+            raise PoseError(f"T_base_{frame} path has non-finite entries (NaN or inf)")
+        q0 = self.robot.check_joints(q_start, "q_start")
+        fid, T_frame_tool0 = self._frame(frame)
+        n = len(T)
+        branches, valid = closed_form_ik(T @ T_frame_tool0, np.broadcast_to(q0, (n, 6)))
+        out = np.empty((n, 6))
+        prev = q0
+        lo, hi, lim = self._lower, self._upper, self.robot.limits
+        tol = LIMIT_TOLERANCE_RAD
+        for i in range(n):
+            cand = branches[i][valid[i]]
+            where = f"sample {i} of {n - 1}"
+            if len(cand) == 0:
+                raise UnreachableError(f"no IK solution at {where} of the path: "
+                                       f"{_format_pose(f'T_base_{frame}', T[i])} is out of the arm's reach")
+            cand = prev + _wrap(cand - prev)
+            q = cand[int(np.argmin(self.distance(cand, prev)))]
+            step = np.abs(q - prev)
+            j = int(np.argmax(step))
+            if step[j] > max_joint_step_rad:
+                raise TrajectoryError(
+                    f"the joint path jumps at {where}: joint {lim.names[j]!r} moves {math.degrees(step[j]):.2f} deg "
+                    f"from the previous sample, more than {math.degrees(max_joint_step_rad):.2f} deg "
+                    "(a singularity or a configuration flip on the path)"
+                )
+            bad = (q < lo - tol) | (q > hi + tol)
+            if bad.any():
+                j = int(np.flatnonzero(bad)[0])
+                raise JointError(
+                    f"joint limit at {where} of the path: joint {lim.names[j]!r} = {math.degrees(q[j]):.2f} deg is "
+                    f"outside [{math.degrees(lo[j]):.2f}, {math.degrees(hi[j]):.2f}] deg"
+                )
+            out[i] = np.clip(q, lo, hi)
+            prev = out[i]
+        # the closed form is the DH table's; check every sample on the model (vectorized) and
+        # refine the few that miss (none for the repository's URDF, generated from the same table)
+        frame_model = self.robot.model.frames[fid]
+        got = self._chain.joint_poses(out)[:, frame_model.parentJoint] @ frame_model.placement.homogeneous
+        pos = np.linalg.norm(got[:, :3, 3] - T[:, :3, 3], axis=1)
+        rot = rotation_angle(got[:, :3, :3], T[:, :3, :3])
+        cfg = self.config
+        for i in np.flatnonzero((pos > cfg.refine_position_m) | (rot > cfg.refine_rotation_rad)):
+            q, p_err, r_err = self._refine(out[i], pin.SE3(T[i][:3, :3], T[i][:3, 3]), fid)
+            if p_err > cfg.position_tol_m or r_err > cfg.rotation_tol_rad:
+                what = "q_start is not at the first pose" if i == 0 else f"no IK solution at sample {i} of {n - 1}"
+                raise UnreachableError(f"{what} of the path: residual {p_err:.2e} m, {r_err:.2e} rad")
+            out[i] = np.clip(q, lo, hi)
+        return out
 
     # ---------------------------------------------------------------- internals
     def _frame(self, frame: str) -> tuple[int, np.ndarray]:
@@ -355,10 +436,11 @@ class InverseKinematics:
                 found.append(q)
         return self._within_limits(found, []), best
 
-    def _unreachable_message(self, frame: str, T: np.ndarray, best: tuple[float, float],
+    def _unreachable_message(self, frame: str, T: np.ndarray, best: tuple[float, float] | None,
                              outside: list[np.ndarray]) -> str:
-        msg = (f"no IK solution within the joint limits for {_format_pose(f'T_base_{frame}', T)}; "
-               f"best residual {best[0]:.4f} m, {best[1]:.4f} rad")
+        msg = f"no IK solution within the joint limits for {_format_pose(f'T_base_{frame}', T)}; "
+        msg += (f"best residual {best[0]:.4f} m, {best[1]:.4f} rad" if best is not None else
+                "the closed form has none (no numerical search)")
         if outside:
             q = outside[0]
             i = int(np.argmax(np.maximum(self._lower - q, q - self._upper)))

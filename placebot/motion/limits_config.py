@@ -10,7 +10,7 @@ Defaults and why:
 - ``acceleration_rad_s2`` and ``jerk_rad_s3``: not published. The defaults are conservative:
   acceleration [rad/s^2] = 2 x the joint's top speed [rad/s] (a joint reaches top speed in
   about half a second), jerk [rad/s^3] = 10 x the top speed (the acceleration ramps to its
-  maximum in 0.2 s). For J1 that is 4.36 rad/s, 8.73 rad/s^2, 43.6 rad/s^3. They are
+  maximum in 0.2 s). For joint_1 that is 4.36 rad/s, 8.73 rad/s^2, 43.6 rad/s^3. They are
   configurable either way, as the arm's real figures are unknown.
 - ``speed_scale`` in (0, 1] runs every motion slower than the limits allow, as a time
   scaling: the effective limits are ``speed_scale`` x velocity, ``speed_scale**2`` x
@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from placebot.motion.errors import MotionLimitsError
+from placebot.motion.limits import VIPER_S850_JOINT_NAMES
 from placebot.validation import check_positive
 
 VIPER_S850_DOFS = 6
@@ -44,8 +45,8 @@ DEFAULT_JERK_RAD_S3: tuple[float, ...] = tuple(DEFAULT_JERK_PER_S2 * v for v in 
 
 
 def joint_name(index: int) -> str:
-    """The controller's name of joint ``index`` (0-based): ``J1`` .. ``J6``."""
-    return f"J{index + 1}"
+    """The name of joint ``index`` (0-based) in the robot description: ``joint_1`` .. ``joint_6``."""
+    return VIPER_S850_JOINT_NAMES[index]
 
 
 def _per_joint(obj: object, name: str, unit: str) -> tuple[float, ...]:
@@ -56,11 +57,11 @@ def _per_joint(obj: object, name: str, unit: str) -> tuple[float, ...]:
         values = np.asarray(raw, dtype=float)
     except (TypeError, ValueError):
         raise MotionLimitsError(
-            f"{cls}.{name} must be {VIPER_S850_DOFS} numbers [{unit}], one per joint J1..J6, got {raw!r}"
+            f"{cls}.{name} must be {VIPER_S850_DOFS} numbers [{unit}], one per joint joint_1..joint_6, got {raw!r}"
         ) from None
     if values.shape != (VIPER_S850_DOFS,):
         raise MotionLimitsError(
-            f"{cls}.{name} must have {VIPER_S850_DOFS} entries [{unit}], one per joint J1..J6, "
+            f"{cls}.{name} must have {VIPER_S850_DOFS} entries [{unit}], one per joint joint_1..joint_6, "
             f"got shape {values.shape}"
         )
     for i, v in enumerate(values):

@@ -57,9 +57,31 @@ def default_urdf_path(name: str = DEFAULT_URDF) -> Path:
     if not path.is_file():
         raise RobotModelError(
             f"URDF {name!r} not found in {str(URDF_DIR)!r}; the robot description ships in the repository's "
-            "robot/urdf/ folder (pass urdf_path= to use another file)"
+            "robot/urdf/ folder, found relative to the installed package, so placebot must be installed from a "
+            "clone of the repository (pip install -e .); regenerate a missing file with robot/urdf/generate.py, "
+            "or pass urdf_path= to use another file"
         )
     return path
+
+
+def _finger_axes(full: pin.Model, finger_ids: list[int], q_ref: np.ndarray) -> dict[str, np.ndarray]:
+    """For each link moved by a finger joint of ``full``: the unit direction (3,) of its
+    travel in the frame of the finger joint's parent joint (the last arm joint)."""
+    out: dict[str, np.ndarray] = {}
+    data = full.createData()
+    for jid in finger_ids:
+        parent = full.parents[jid]
+        pin.forwardKinematics(full, data, q_ref)
+        M0 = pin.SE3(data.oMi[jid])
+        q1 = q_ref.copy()
+        q1[full.joints[jid].idx_q] += 1e-3
+        pin.forwardKinematics(full, data, q1)
+        d = data.oMi[parent].rotation.T @ (data.oMi[jid].translation - M0.translation)
+        axis = d / np.linalg.norm(d)
+        for f in full.frames:
+            if f.type == pin.FrameType.BODY and f.parentJoint == jid:
+                out[f.name] = axis
+    return out
 
 
 class RobotModel:
@@ -121,6 +143,7 @@ class RobotModel:
                 jid = full.getJointId(j)
                 q_ref[full.joints[jid].idx_q] = gripper_opening_m / 2.0
                 lock.append(jid)
+        finger_axes = _finger_axes(full, lock, q_ref)
         self.has_gripper = bool(lock)
         self.gripper_opening_m = float(gripper_opening_m) if lock else 0.0
         if lock:
@@ -149,6 +172,16 @@ class RobotModel:
         self.limits = self.urdf_limits if limits is None else limits
         self._body_frames = tuple(f.name for f in model.frames if f.type == pin.FrameType.BODY)
         self._fid: dict[str, int] = {}
+        self.finger_axes: dict[str, np.ndarray] = {}
+        """Per finger collision object (by its name in :attr:`collision_model`): the unit
+        direction (3,), in the last arm joint's frame, in which it moves as the gripper opens
+        (each finger travels half of the opening)."""
+        self._finger_ref: dict[str, pin.SE3] = {}
+        for g in geom.geometryObjects:
+            axis = finger_axes.get(model.frames[g.parentFrame].name)
+            if axis is not None:
+                self.finger_axes[g.name] = axis
+                self._finger_ref[g.name] = pin.SE3(g.placement)
         log.debug("loaded %s: %d joints, %d collision objects", path.name, model.nq, geom.ngeoms)
 
     # ----------------------------------------------------------------- names and frames
@@ -192,6 +225,21 @@ class RobotModel:
             raise RobotModelError(f"{self.urdf_path.name} has no 'tcp' frame (no gripper); valid frames: "
                                   f"{choices(self._body_frames)}")
         return self.T_tool0("tcp")
+
+    def finger_placement(self, geometry: str, opening_m: float) -> pin.SE3:
+        """The placement (in the last arm joint's frame) of the finger collision object
+        ``geometry`` when the finger pads are ``opening_m`` [m] apart (0 .. 0.05);
+        :class:`RobotModelError` for an unknown finger object or opening."""
+        ref = self._finger_ref.get(geometry)
+        if ref is None:
+            raise RobotModelError(f"{geometry!r} is not a finger collision object; valid: {choices(self._finger_ref)}")
+        if not (isinstance(opening_m, (int, float)) and not isinstance(opening_m, bool)
+                and math.isfinite(opening_m) and 0.0 <= opening_m <= MAX_GRIPPER_OPENING_M):
+            raise RobotModelError(
+                f"gripper opening must be a number of metres in [0, {MAX_GRIPPER_OPENING_M}], got {opening_m!r}"
+            )
+        shift = self.finger_axes[geometry] * (opening_m - self.gripper_opening_m) / 2.0
+        return pin.SE3(np.eye(3), shift) * ref
 
     # ----------------------------------------------------------------- kinematics
     def check_joints(self, q: object, name: str = "q") -> np.ndarray:

@@ -16,11 +16,11 @@ def as_joint_vector(value: object, name: str, dofs: int, *, allow_scalar: bool =
     try:
         q = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise JointError(f"{name} must be {dofs} numbers, one per joint J1..J{dofs}, got {value!r}") from None
+        raise JointError(f"{name} must be {dofs} numbers, one per joint joint_1..joint_{dofs}, got {value!r}") from None
     if allow_scalar and q.ndim == 0:
         q = np.full(dofs, float(q))
     if q.shape != (dofs,):
-        raise JointError(f"{name} must have {dofs} entries, one per joint J1..J{dofs}, got shape {q.shape}")
+        raise JointError(f"{name} must have {dofs} entries, one per joint joint_1..joint_{dofs}, got shape {q.shape}")
     bad = np.flatnonzero(~np.isfinite(q))
     if len(bad):
         i = int(bad[0])

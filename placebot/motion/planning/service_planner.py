@@ -1,0 +1,60 @@
+"""The daemon's place planner for the Viper s850: :class:`placebot.service.planner.Planner` on
+top of :class:`PlacePlanner`.
+
+The daemon's configuration selects it as ``planning.planner = "viper-s850"`` once this module
+is imported (it registers itself), or without any import as
+``"placebot.motion.planning.service_planner:make_viper_planner"``. Each plan becomes a
+:class:`~placebot.service.planner.PlaceMotion`: the approach, the descent and the retreat as
+joint trajectories (the controller-rate samples, with their velocities) and the release as a
+gripper step that opens to the plan's release width.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from placebot.devices.trajectory import JointTrajectory
+from placebot.motion.planning.config import PlaceConfig
+from placebot.motion.planning.place import PlacePlanner
+from placebot.motion.planning.plan import PlacePlan
+from placebot.motion.robot_model import RobotModel
+from placebot.service.planner import GripperStep, PlaceMotion, Planner, Step, TrajectoryStep, register_planner
+from placebot.shapes.base import Shape
+
+PLANNER_NAME = "viper-s850"
+
+
+def place_motion(plan: PlacePlan) -> PlaceMotion:
+    """The plan's segments as the daemon's steps, in order."""
+    steps: list[Step] = []
+    for seg in plan.segments:
+        if seg.kind == "gripper":
+            steps.append(GripperStep(seg.name, "open", seg.width_m))
+            continue
+        s = seg.samples
+        steps.append(TrajectoryStep(seg.name, JointTrajectory(plan.joint_names, s.t, s.q, s.qd)))
+    return PlaceMotion(tuple(steps))
+
+
+class ViperPlanner(Planner):
+    """Plans with :class:`PlacePlanner` on the repository's Viper s850 model (default
+    :class:`PlaceConfig`); keeps the collision scenes of recent (area, object) pairs."""
+
+    name = PLANNER_NAME
+
+    def __init__(self, robot: RobotModel | None = None, config: PlaceConfig | None = None) -> None:
+        self.planner = PlacePlanner(robot or RobotModel(), config)
+
+    def plan(self, q_current_rad: np.ndarray, obj: Shape, area: Shape, T_base_area: np.ndarray,
+             T_area_object: np.ndarray) -> PlaceMotion:
+        return place_motion(self.planner.plan(q_current_rad, T_base_area, area, obj, T_area_object))
+
+
+def make_viper_planner(config: Any = None) -> ViperPlanner:
+    """The factory the daemon calls with its configuration (not used: the defaults apply)."""
+    return ViperPlanner()
+
+
+register_planner(PLANNER_NAME, make_viper_planner)
