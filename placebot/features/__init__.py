@@ -37,9 +37,18 @@ Choices the paper leaves open:
 - **Empty regions**: a count of no points is 0 (so the 32 object counts sum to the object's
   points); every other feature of an empty region (a column height, a side distance, a
   ratio) is -1, as in the paper.
+
+Two implementations compute these definitions. ``placebot.features.reference`` is the
+straightforward one (every object point placed, every area point tested against every
+candidate); ``featurize`` is the fast one (``compute``): the object's points once per distinct
+rotation, the area's through an :class:`AreaIndex` (kd-tree walks for caging and signatures, a
+bounded search for the contacts). It returns the reference's numbers (the same counts and
+empty regions, everything else within float32 rounding; in practice bit for bit), checked in
+``tests/test_features.py``; the speed is in BENCHMARKS.md.
 """
 
+from placebot.features.area_index import AreaIndex
 from placebot.features.compute import NUM_FEATURES, featurize, point_clouds
 from placebot.features.config import FEATURE_VERSION, FeatureConfig
 
-__all__ = ["FEATURE_VERSION", "NUM_FEATURES", "FeatureConfig", "featurize", "point_clouds"]
+__all__ = ["FEATURE_VERSION", "NUM_FEATURES", "AreaIndex", "FeatureConfig", "featurize", "point_clouds"]

@@ -1,67 +1,37 @@
 """Signatures of geometry (features 24-119): points binned by spherical angles about the
-placing point (paper: Features, Fig. 4d).
+placing point (paper: Features, Fig. 4d); the regions are those of
+:mod:`placebot.features.regions`.
 
-Inclination theta in [0, 180] deg from +z and azimuth phi in [0, 360) deg from +x (area frame)
-give 4 x 8 regions Omega_ab, a = floor(theta / 45), b = floor(phi / 45), flattened as a*8+b.
-The bins are found by comparisons (cos theta against cos 45 deg, the signs and relative sizes
-of dx and dy) rather than by arccos and arctan2: the same regions, an order of magnitude
-faster. A point on a boundary goes to the higher bin.
+Per region Omega_ab: the object's points in it (24-55), the area's points in it within
+``radius_factor`` x rho_max (56-87, rho_max the distance of the object's farthest point), and
+c_ab / t_ab (88-119): the distance of the object's farthest point in it over that of the
+area's nearest (``empty`` where either is missing). The object's side is
+:mod:`placebot.features.object_signature`, the area's :mod:`placebot.features.environment_signature`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-BINS = 32
-STEP = np.pi / 4.0
+from placebot.features.environment_signature import environment_signatures
+from placebot.features.object_signature import object_signatures
+from placebot.features.rotations import RotatedObject
+from placebot.features.tree import PointTree
 
 
-COS45 = float(np.cos(STEP))
-
-
-def region_index(rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(rho, region a*8+b) of offsets rel (...,3) from the placing point."""
-    dx, dy, dz = rel[..., 0], rel[..., 1], rel[..., 2]
-    rho = np.sqrt(dx * dx + dy * dy + dz * dz)
-    # theta >= 45, 90, 135 deg  <=>  dz <= rho cos 45, dz <= 0, dz <= -rho cos 45
-    c = rho * COS45
-    a = (dz <= c).astype(np.int64) + (dz <= 0.0) + (dz <= -c)
-    a = np.where(rho > 0, a, 0)
-    # quadrant of phi, then which half of it
-    up, right = dy >= 0.0, dx >= 0.0
-    quadrant = np.where(up, np.where(right, 0, 1), np.where(right, 3, 2))
-    second_half = np.select(
-        [quadrant == 0, quadrant == 1, quadrant == 2],
-        [dy >= dx, dy <= -dx, dy <= dx],
-        default=-dy <= dx,
-    )
-    b = 2 * quadrant + second_half
-    return rho, a * 8 + b
+def ratio_features(c_ab: np.ndarray, t_ab: np.ndarray, empty: float) -> np.ndarray:
+    """c_ab / t_ab (C,32), ``empty`` where either is missing (or t_ab is 0)."""
+    ok = np.isfinite(c_ab) & np.isfinite(t_ab) & (t_ab > 0)
+    return np.where(ok, c_ab / np.where(ok, t_ab, 1.0), empty)
 
 
 def signature_features(
-    obj_world: np.ndarray, p: np.ndarray, area: np.ndarray, radius_factor: float, empty: float
+    rotated: RotatedObject, t: np.ndarray, p: np.ndarray, tree: PointTree, radius_factor: float, empty: float,
+    margin: float,
 ) -> np.ndarray:
-    """(C,96) for object points (C,M,3), placing points p (C,3) and area points (P,3): object
-    counts per region, counts of area points within ``radius_factor`` x rho_max, and
-    c_ab / t_ab (the farthest object point over the nearest such area point per region)."""
-    n = len(p)
-    rows = np.arange(n)[:, None]
-    rho_o, reg_o = region_index(obj_world - p[:, None, :])
-    flat_o = (rows * BINS + reg_o).ravel()
-    obj_counts = np.bincount(flat_o, minlength=n * BINS).reshape(n, BINS)
-    c_ab = np.full(n * BINS, -np.inf)
-    np.maximum.at(c_ab, flat_o, rho_o.ravel())
-    rho_max = rho_o.max(axis=1)
-    rel_e = area[None, :, :] - p[:, None, :]
-    r2 = np.einsum("cpk,cpk->cp", rel_e, rel_e)
-    ci, pi = np.nonzero(r2 < (radius_factor * rho_max[:, None]) ** 2)  # only the near points get binned
-    rho_e, reg_e = region_index(rel_e[ci, pi])
-    flat_e = ci * BINS + reg_e
-    env_counts = np.bincount(flat_e, minlength=n * BINS).reshape(n, BINS)
-    t_ab = np.full(n * BINS, np.inf)
-    np.minimum.at(t_ab, flat_e, rho_e)
-    c_ab, t_ab = c_ab.reshape(n, BINS), t_ab.reshape(n, BINS)
-    ok = np.isfinite(c_ab) & np.isfinite(t_ab) & (t_ab > 0)
-    ratio = np.where(ok, c_ab / np.where(ok, t_ab, 1.0), empty)
-    return np.concatenate([obj_counts, env_counts, ratio], axis=1).astype(np.float64)
+    """(C,96) for C placements of the object (``rotated``, translations t (C,3) [m]) with
+    placing points p (C,3) [m] in the area given by its kd-tree; ``margin`` [m] is the slack of
+    the environment's box tests (see :func:`environment_signatures`)."""
+    counts_o, c_ab, rho_max = object_signatures(list(rotated.regions), rotated.points, rotated.rot, t, p)
+    counts_e, t_ab = environment_signatures(tree, p, (radius_factor * rho_max) ** 2, margin)  # r^2 as the reference
+    return np.concatenate([counts_o, counts_e, ratio_features(c_ab, t_ab, empty)], axis=1)
