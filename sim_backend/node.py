@@ -85,6 +85,8 @@ class SimNode:
         self._closed = False
         self._refusing = False  # set first on shutdown: no new motion is accepted
         self.cell: SimCell | None = None
+        self.final_picture: str | None = None
+        """A PNG path: the scene is rendered there when the node shuts down."""
         self.session: Any = None
         self._pubs: dict[str, Any] = {}
         self._decls: list[Any] = []
@@ -310,5 +312,12 @@ class SimNode:
         if self.session is not None:
             self.session.close()
         if cell is not None:
+            if self.final_picture is not None:
+                from sim_backend.render import save_picture
+
+                try:
+                    log.info("final scene: %s", save_picture(cell, self.final_picture))
+                except Exception as exc:  # a picture must not turn a clean shutdown into a crash
+                    log.error("could not save the final scene to %s: %s", self.final_picture, exc)
             cell.close()
         log.info("simulated cell stopped")

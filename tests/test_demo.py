@@ -1,5 +1,7 @@
-"""End to end: the console script builds, labels and pictures one pair, as `make demo` does."""
+"""End to end: `placebot demo` (what `make demo` runs) starts the daemon and the simulated cell
+as processes on loopback Zenoh, places objects, and judges them in the cell."""
 
+import json
 import shutil
 import subprocess
 import sys
@@ -9,16 +11,27 @@ import pytest
 
 
 @pytest.mark.slow
-def test_demo_end_to_end(tmp_path):
+def test_demo_places_and_judges_in_the_simulated_cell(tmp_path):
     exe = Path(sys.executable).with_name("placebot")
     cmd = [str(exe)] if exe.exists() else [shutil.which("placebot") or "placebot"]
-    r = subprocess.run(cmd + ["demo", "--out", str(tmp_path), "--pair", "martini:stemware-holder", "--workers", "2"],
+    r = subprocess.run(cmd + ["demo", "--out", str(tmp_path), "--place", "plate:rack-1"],
                        capture_output=True, text=True, timeout=600)
-    assert r.returncode == 0, r.stderr[-2000:]
+    assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     lines = r.stdout.splitlines()
-    assert lines[0] == "placebot demo: martini:stemware-holder (seed 0)"
-    train = next(ln for ln in lines if ln.startswith("train"))
-    candidates, free, stable, preferred, valid = map(int, train.split()[1:])
-    assert candidates == 1800 and 0 < valid <= stable <= free <= candidates
-    assert (tmp_path / "martini__stemware-holder__train.png").stat().st_size > 10_000
-    assert (tmp_path / "dataset" / "summary.md").read_text().startswith("# Dataset summary")
+    assert lines[0].startswith("placebot demo: daemon and simulated cell on tcp/127.0.0.1:")
+    assert lines[1].startswith("plate:rack-1: placed rank ")
+    assert "came to rest stable and preferred" in lines[1]
+    assert lines[-1].startswith("all processes stopped cleanly")
+    summary = json.loads((tmp_path / "demo.json").read_text())
+    assert summary[0]["ok"] and summary[0]["stable"] and summary[0]["preferred"]
+    saved = json.loads((tmp_path / "plate__rack-1_reply.json").read_text())
+    assert saved["reply"]["outcome"] == "placed" and saved["ground_truth"]["outcome"]["state"] == "settled"
+    steps = [s["name"] for s in saved["reply"]["execution"]["steps"]]
+    assert steps[0] == "approach" and "release" in steps and steps[-1] == "retreat"
+    assert (tmp_path / "plate__rack-1.png").stat().st_size > 10_000
+
+
+def test_demo_refuses_unknown_pairs(tmp_path):
+    from placebot.cli.main import main
+
+    assert main(["demo", "--out", str(tmp_path), "--place", "plate:hook"]) == 2

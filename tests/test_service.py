@@ -43,8 +43,11 @@ def test_the_shipped_file_is_the_defaults():
         assert a.shape == b.shape and np.array_equal(a.T_base_area, b.T_base_area)
     z = default.zenoh
     assert z.listen == ("tcp/127.0.0.1:7447",) and not z.multicast_scouting and z.prefix == "placebot"
-    assert default.arm.driver == "none" and default.planning.planner == "none"
-    assert np.allclose(default.area("flat").T_base_area[:3, 3], [0.5, 0.0, 0.0])
+    assert default.arm.driver == "none" and default.planning.planner == "viper-s850"
+    assert np.allclose(default.area("flat").T_base_area[:3, 3], [0.5, 0.0, 0.03])  # its frame is its top face
+    for a in default.areas:  # every area stands on (or, the hook, above) the table the base stands on
+        lo = get_shape(a.shape, "area").bounds[0]
+        assert (a.T_base_area[:3, :3] @ lo + a.T_base_area[:3, 3])[2] >= -1e-9
 
 
 def test_area_poses(tmp_path):
@@ -237,8 +240,9 @@ def test_execute_needs_an_arm_and_a_planner(pipeline):
 
 def test_planners():
     assert make_planner("none", None) is None and planner_names()[0] == "none"
-    with pytest.raises(ServiceConfigError, match="unknown planner 'rrt'; valid: 'none'"):
+    with pytest.raises(ServiceConfigError, match="unknown planner 'rrt'; valid: 'none', 'viper-s850', or 'module:attribute'"):
         make_planner("rrt", None)
+    assert make_planner("viper-s850", None).name == "viper-s850"  # the shipped planner, imported on use
     with pytest.raises(ServiceConfigError, match="planning.planner 'nowhere.mod:Planner' cannot be imported"):
         make_planner("nowhere.mod:Planner", None)
     with pytest.raises(ServiceConfigError, match="planning.planner 'builtins:str' made a str, not a Planner"):

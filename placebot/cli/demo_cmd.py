@@ -1,41 +1,195 @@
-"""``placebot demo``: build and label one pair, print its statistics, save a picture."""
+"""``placebot demo``: the main job on the simulated cell, end to end.
+
+It starts the daemon (``placebot serve``) and, for each placement, the simulated cell
+(``placebot sim``) as separate processes on loopback Zenoh; asks the daemon to place the
+object (rank, verify, plan, execute); reads the cell's ground truth to judge the outcome;
+saves a picture of the final scene; shuts everything down with SIGTERM and checks that each
+process exits 0. Exit code 0 when every placement was carried out and judged stable and
+preferred, 1 when one was not, 2 on a setup error.
+"""
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
 from pathlib import Path
 
+import numpy as np
 
 from placebot.cli.base import Command
-from placebot.dataset.build import build_dataset
-from placebot.dataset.pairs import parse_pairs
-from placebot.render.pair_file import render_pair_file
+from placebot.errors import PlacebotError
+from placebot.io.atomic import check_writable_dir, write_json_atomic, write_text_atomic
+
+DEFAULT_PLACEMENTS = ("martini:stemware-holder", "plate:rack-1")
+
+
+class DemoError(PlacebotError):
+    """A demo process did not start, answer or stop as it should."""
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _config_text(port: int, prefix: str, realtime_factor: float, obj: str, area: str, preload: list[str]) -> str:
+    return (f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n'
+            f'[arm]\ndriver = "zenoh"\n'
+            f'[ranking]\npreload = {json.dumps(preload)}\ndefault_top_k = 10\n'
+            f'[planning]\nmax_attempts = 10\n'
+            f'[sim]\nrealtime_factor = {realtime_factor}\nobject = "{obj}"\narea = "{area}"\n')
+
+
+class _Proc:
+    """A placebot subprocess with its log file."""
+
+    def __init__(self, name: str, args: list[str], log: Path) -> None:
+        self.name, self.log_path = name, log
+        self.log = open(log, "w")  # noqa: SIM115 (closed in stop())
+        self.proc = subprocess.Popen([sys.executable, "-m", "placebot.cli.main", *args], stdout=self.log,
+                                     stderr=subprocess.STDOUT, env=dict(os.environ, PYTHONUNBUFFERED="1"))
+
+    def alive(self) -> bool:
+        return self.proc.poll() is None
+
+    def stop(self, timeout_s: float = 20.0) -> int:
+        if self.alive():
+            self.proc.send_signal(signal.SIGTERM)
+        try:
+            code = self.proc.wait(timeout=timeout_s)
+        except subprocess.TimeoutExpired:
+            self.proc.kill()
+            code = self.proc.wait()
+        self.log.close()
+        return code
+
+    def tail(self, n: int = 15) -> str:
+        try:
+            return "\n".join(self.log_path.read_text().splitlines()[-n:])
+        except OSError:
+            return ""
+
+
+def _wait_token(session, key: str, proc: _Proc, timeout_s: float) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if not proc.alive():
+            raise DemoError(f"{proc.name} exited with code {proc.proc.returncode} while starting:\n{proc.tail()}")
+        if list(session.liveliness().get(key, timeout=1.0)):
+            return
+        time.sleep(0.1)
+    raise DemoError(f"{proc.name} did not come up within {timeout_s:.0f} s (no liveliness token {key!r}):\n{proc.tail()}")
+
+
+def _ground_truth(session, prefix: str, settle_timeout_s: float) -> dict:
+    """The cell's ground truth once the released object is judged (or the timeout passes)."""
+    from placebot.service.json_payload import loads
+
+    deadline = time.monotonic() + settle_timeout_s
+    truth: dict = {}
+    while time.monotonic() < deadline:
+        replies = list(session.get(f"{prefix}/sim/ground_truth", timeout=5.0))
+        if replies and replies[0].ok is not None:
+            truth = loads(replies[0].ok.payload.to_bytes())
+            if truth.get("outcome", {}).get("state") == "settled":
+                return truth
+        time.sleep(0.1)
+    return truth
 
 
 class DemoCommand(Command):
     name = "demo"
-    help = "build and label one pair on the simulated placing world and print its statistics"
+    help = "the main job on the simulated cell: daemon + cell on loopback, a few placements, pictures"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
         parser.add_argument("--out", default="demo_out", help="output folder (default demo_out)")
-        parser.add_argument("--pair", default="plate:rack-1", help="OBJECT:AREA (default plate:rack-1)")
-        parser.add_argument("--seed", type=int, default=0)
-        parser.add_argument("--workers", type=int, default=None)
+        parser.add_argument("--place", action="append", default=None, metavar="OBJECT:AREA",
+                            help=f"a placement to make (repeatable; default: {', '.join(DEFAULT_PLACEMENTS)})")
+        parser.add_argument("--realtime-factor", type=float, default=0.0,
+                            help="the cell's sim seconds per wall second (default 0: as fast as possible)")
+        parser.add_argument("--timeout", type=float, default=120.0, help="seconds per placement (default 120)")
 
     def run(self, args: argparse.Namespace) -> int:
-        (pair,) = parse_pairs(args.pair)[:1] or parse_pairs(None)[:1]
-        out = Path(args.out)
-        summary = build_dataset(out / "dataset", [pair], ["train", "test"], seed=args.seed, workers=args.workers)
-        print(f"placebot demo: {pair.key} (seed {args.seed})")
-        print(f"{'split':<6} {'candidates':>10} {'collision-free':>15} {'stable':>7} {'preferred':>10} {'valid':>6}")
-        for r in summary["pairs"]:
-            print(
-                f"{r['split']:<6} {r['candidates']:>10} {r['collision_free']:>15} {r['stable']:>7} "
-                f"{r['preferred']:>10} {r['valid']:>6}"
-            )
-        print(f"preference rule: {summary['pairs'][0]['rule']}")
-        png = render_pair_file(out / "dataset" / f"{pair.stem}__train.npz", pair, out / f"{pair.stem}__train.png")
-        if png is not None:
-            print(f"picture of rest poses: {png}")
-        print(f"dataset and summary: {out / 'dataset'}")
-        return 0 if not summary["failures"] else 1
+        from placebot.dataset.pairs import parse_pairs
+        from placebot.service.json_payload import dumps, loads
+        from placebot.service.zenoh_session import open_session
+        from placebot.service.config import ZenohSettings
+
+        out = check_writable_dir(args.out)
+        places = tuple(args.place or DEFAULT_PLACEMENTS)
+        pairs = [parse_pairs(p)[0] for p in places]  # validates the names
+        port, prefix = free_port(), f"placebot-demo-{os.getpid()}"
+        cfg_path = out / "cell.toml"
+        write_text_atomic(cfg_path, _config_text(port, prefix, args.realtime_factor, pairs[0].object, pairs[0].area,
+                                                 [p.key for p in pairs]))
+        print(f"placebot demo: daemon and simulated cell on tcp/127.0.0.1:{port} (config {cfg_path})", flush=True)
+        daemon = _Proc("the daemon", ["serve", "--config", str(cfg_path)], out / "daemon.log")
+        session = None
+        results, ok_all = [], True
+        try:
+            # Zenoh peers do not route for each other: the cell connects to the daemon and to us
+            demo_port = free_port()
+            session = open_session(ZenohSettings(listen=(f"tcp/127.0.0.1:{demo_port}",),
+                                                 connect=(f"tcp/127.0.0.1:{port}",), prefix=prefix))
+            _wait_token(session, f"{prefix}/daemon/alive", daemon, 120.0)
+            for pair in pairs:
+                stem = pair.stem
+                sim = _Proc(f"the simulated cell ({pair.key})",
+                            ["sim", "--config", str(cfg_path), "--object", pair.object, "--area", pair.area,
+                             "--connect", f"tcp/127.0.0.1:{port}", "--connect", f"tcp/127.0.0.1:{demo_port}",
+                             "--final-picture", str(out / f"{stem}.png")], out / f"sim_{stem}.log")
+                try:
+                    _wait_token(session, f"{prefix}/arm/alive", sim, 60.0)
+                    time.sleep(0.5)  # the daemon sees the node's token and first joint states
+                    t0 = time.perf_counter()
+                    req = {"request_id": f"demo-{stem}", "object": pair.object, "area": pair.area, "execute": True}
+                    replies = list(session.get(f"{prefix}/place", payload=dumps(req), timeout=args.timeout))
+                    if len(replies) != 1 or replies[0].ok is None:
+                        raise DemoError(f"no reply from the daemon to {req}:\n{daemon.tail()}")
+                    reply = loads(replies[0].ok.payload.to_bytes())
+                    wall = time.perf_counter() - t0
+                    truth = _ground_truth(session, prefix, 30.0) if "error" not in reply else {}
+                finally:
+                    code = sim.stop()
+                if code != 0:
+                    raise DemoError(f"{sim.name} exited with code {code}:\n{sim.tail()}")
+                row = self._report(pair.key, reply, truth, wall, out / f"{stem}.png")
+                ok_all &= row["ok"]
+                results.append(row)
+                write_json_atomic(out / f"{stem}_reply.json", {"reply": reply, "ground_truth": truth})
+        finally:
+            if session is not None:
+                session.close()
+            code = daemon.stop()
+        if code != 0:
+            raise DemoError(f"the daemon exited with code {code}:\n{daemon.tail()}")
+        write_json_atomic(out / "demo.json", results)
+        print(f"all processes stopped cleanly; replies, ground truth and pictures in {out}/")
+        return 0 if ok_all else 1
+
+    @staticmethod
+    def _report(pair: str, reply: dict, truth: dict, wall_s: float, png: Path) -> dict:
+        if "error" in reply:
+            e = reply["error"]
+            print(f"{pair}: FAILED {e['code']}: {e['message']}")
+            return {"pair": pair, "ok": False, "error": e}
+        ch, t = reply["chosen"], reply["timings_s"]
+        o = truth.get("outcome", {})
+        stable, preferred = bool(o.get("stable")), bool(o.get("preferred"))
+        pos = np.round(np.asarray(ch["T_base_object"])[:3, 3], 3).tolist()
+        print(f"{pair}: {reply['outcome']} rank {ch['rank']} of {len(reply['candidates'])} (score {ch['score']:+.3f}) "
+              f"at {pos} m; in the cell it came to rest {'stable' if stable else 'NOT stable'}"
+              f"{' and preferred' if preferred else ', not preferred'} (moved {100 * o.get('moved_m', float('nan')):.1f} cm, "
+              f"turned {o.get('turned_deg', float('nan')):.0f} deg)")
+        print(f"  timings: rank {1e3 * (t['rank_s'] or 0):.0f} ms, verify {1e3 * (t['verify_s'] or 0):.0f} ms, "
+              f"plan {1e3 * (t['plan_s'] or 0):.0f} ms, to first trajectory {1e3 * (t['to_first_trajectory_s'] or 0):.0f} ms, "
+              f"execution {t['execute_s'] or 0:.1f} s; the request took {wall_s:.1f} s; picture {png}")
+        return {"pair": pair, "ok": stable and preferred and reply["outcome"] == "placed", "rank": ch["rank"],
+                "stable": stable, "preferred": preferred, "timings_s": t, "picture": str(png)}

@@ -30,6 +30,8 @@ class SimCommand(Command):
                             help="sim seconds per wall second (sim.realtime_factor; 0: as fast as possible)")
         parser.add_argument("--picture", default=None, metavar="PNG",
                             help="write a picture of the scene to this PNG file and exit (no Zenoh)")
+        parser.add_argument("--final-picture", default=None, metavar="PNG",
+                            help="serve, and write a picture of the scene to this PNG file when shutting down")
 
     def run(self, args: argparse.Namespace) -> int:
         try:
@@ -67,6 +69,7 @@ class SimCommand(Command):
             logging.getLogger("placebot").setLevel(logging.INFO)
             logging.getLogger("sim_backend").setLevel(logging.INFO)
         node = SimNode(setup, zenoh)
+        node.final_picture = args.final_picture
         try:
             node.start()
         except BaseException:

@@ -206,8 +206,8 @@ class PlanningSettings:
     up to ``max_attempts`` verified placements are tried, best first, before
     ``planning_failed``."""
 
-    planner: str = "none"
-    max_attempts: int = 3
+    planner: str = "viper-s850"
+    max_attempts: int = 5
 
     def __post_init__(self) -> None:
         _check_str(self, "planner")
@@ -270,10 +270,29 @@ def pose_from_xyz_rpy(position_m: object, rpy_deg: object, what: str) -> np.ndar
     return make_pose(rot_z(y) @ rot_y(p) @ rot_x(r), vals[0])
 
 
+DEFAULT_AREA_POSES: dict[str, tuple[tuple[float, float, float], tuple[float, float, float]]] = {
+    "rack-1": ((0.5, 0.0, 0.0), (0.0, 0.0, 0.0)),
+    "rack-2": ((0.5, 0.0, 0.0), (0.0, 0.0, 0.0)),
+    "rack-3": ((0.5, 0.0, 0.0), (0.0, 0.0, 0.0)),
+    "flat": ((0.5, 0.0, 0.03), (0.0, 0.0, 0.0)),
+    "pen-holder": ((0.5, 0.0, 0.0), (0.0, 0.0, 0.0)),
+    "hook": ((0.6, 0.0, 0.3), (0.0, 0.0, 180.0)),
+    "stemware-holder": ((0.5, 0.0, 0.0), (0.0, 0.0, 180.0)),
+}
+"""position_m, rpy_deg of each database area in the base frame: 0.5 m in front of the base,
+standing on the table the base stands on (z = 0; the flat area's frame is its top face, 3 cm
+up); the hook on a wall 0.6 m ahead, its rod 0.3 m above the table, pointing at the robot;
+the stemware holder turned so that a glass held by its stem is reached with the tool
+pointing away from the base (turned the other way, the wrist runs into joint 5's limit)."""
+
+
 def default_areas() -> tuple[AreaSettings, ...]:
-    """Every database area at 0.5 m in +x of the base, on the table the base stands on (z = 0)."""
-    T = make_pose(t=list(DEFAULT_AREA_POSITION_M))
-    return tuple(AreaSettings(name=n, shape=n, T_base_area=T.copy()) for n in AREA_NAMES)
+    """Every database area at its :data:`DEFAULT_AREA_POSES` pose."""
+    out = []
+    for n in AREA_NAMES:
+        t, rpy = DEFAULT_AREA_POSES.get(n, (DEFAULT_AREA_POSITION_M, (0.0, 0.0, 0.0)))
+        out.append(AreaSettings(name=n, shape=n, T_base_area=pose_from_xyz_rpy(list(t), list(rpy), f"areas.{n}")))
+    return tuple(out)
 
 
 @dataclass(frozen=True, eq=False)

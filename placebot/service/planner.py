@@ -81,6 +81,14 @@ class Planner(ABC):
 
 
 _PLANNERS: dict[str, Callable[[Any], Planner]] = {}
+_BUILTIN: dict[str, str] = {"viper-s850": "placebot.motion.planning.service_planner"}
+"""Planners that ship with placebot: name -> the module that registers it (imported on use)."""
+
+
+def _load_builtin(name: str | None = None) -> None:
+    for n, module in _BUILTIN.items():
+        if (name is None or n == name) and n not in _PLANNERS:
+            importlib.import_module(module)
 
 
 def register_planner(name: str, factory: Callable[[Any], Planner]) -> None:
@@ -91,6 +99,7 @@ def register_planner(name: str, factory: Callable[[Any], Planner]) -> None:
 
 
 def planner_names() -> tuple[str, ...]:
+    _load_builtin()
     return ("none",) + tuple(sorted(_PLANNERS))
 
 
@@ -98,6 +107,8 @@ def make_planner(name: str, config: Any) -> Planner | None:
     """The planner configured as ``name`` (None for ``"none"``)."""
     if name == "none":
         return None
+    if name in _BUILTIN:
+        _load_builtin(name)
     if name in _PLANNERS:
         factory = _PLANNERS[name]
     elif ":" in name:
