@@ -38,7 +38,8 @@ def test_the_report_holds_every_table_and_recomputes(report):
             "shared/SESO", "joint/NENO"} <= set(rep["averages"])
     assert recompute(report) == []
     md = (report / "report.md").read_text()
-    for title in ("Table II", "Table III", "Table IV, environment-wise", "Table IV, object-wise", "Every test pair"):
+    for title in ("Table II", "Table III", "Table IV, environment-wise", "Table IV, object-wise", "Every test pair",
+                  "Reading: where and why ours differ", "Stability against preference"):
         assert title in md
     assert (report / "r0_by_method.png").stat().st_size > 1000 and (report / "pre5_by_method.png").is_file()
     # hyper-parameters chosen on training splits: every grid point was tried, one chosen

@@ -87,8 +87,12 @@ def test_killing_the_arm_node_mid_motion_is_arm_lost(system):
     try:
         wait_arm(s, prefix, sim)
         out = {}
-        t = threading.Thread(target=lambda: out.update(r=ask(s, prefix, {"request_id": "k1", "object": "plate",
-                                                                          "area": "rack-1", "execute": True}, 120)))
+
+        def request():
+            out["r"] = ask(s, prefix, {"request_id": "k1", "object": "plate", "area": "rack-1", "execute": True}, 120)
+            out["t"] = time.monotonic()
+
+        t = threading.Thread(target=request)
         stages = []
         sub = s.declare_subscriber(f"{prefix}/status", lambda smp: stages.append(loads(smp.payload.to_bytes()).get("stage")))
         t.start()
@@ -98,16 +102,27 @@ def test_killing_the_arm_node_mid_motion_is_arm_lost(system):
         sub.undeclare()
         assert "execute" in stages, stages
         time.sleep(0.3)
+        t_kill = time.monotonic()
         sim.kill()  # no shutdown: the token and joint state just stop
         t.join(60)
         r = out["r"]
         assert r["error"]["code"] == "arm_lost", r
         assert r["request_id"] == "k1"
+        assert out["t"] - t_kill < 1.0, f"the arm fault came {out['t'] - t_kill:.2f} s after the node died"
     finally:
         if sim.poll() is None:
             sim.kill()
         sim.wait(20)
         log.close()
-    # the daemon keeps serving
+    # the daemon keeps serving: no arm now, and it places again once a node is back
     r = ask(s, prefix, {"request_id": "after", "object": "plate", "area": "rack-1", "execute": True})
     assert r["error"]["code"] == "no_arm" and r["request_id"] == "after"
+    sim, log = start_sim(tmp, cfg, port, "plate", "rack-1", 0)
+    try:
+        wait_arm(s, prefix, sim)
+        r = ask(s, prefix, {"request_id": "again", "object": "plate", "area": "rack-1", "execute": True}, 120)
+        assert r["outcome"] == "placed" and r["request_id"] == "again", r
+    finally:
+        sim.terminate()
+        assert sim.wait(20) == 0
+        log.close()

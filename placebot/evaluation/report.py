@@ -126,6 +126,7 @@ def report_markdown(res: StudyResult, rep: dict) -> str:
     for o in rep["orderings"]:
         mark = {True: "holds", False: "**does not hold**", None: "not measured"}[o["holds"]]
         L.append(f"- {o['expectation']}: {mark}")
+    L += ["", "## Reading: where and why ours differ from the paper's", ""] + reading(res)
     L += ["", "## Hyper-parameters (chosen on training splits)", ""]
     for m, sel in res.selection.items():
         L.append(f"- {m}: chose {sel['chosen']} from " + ", ".join(
@@ -134,6 +135,58 @@ def report_markdown(res: StudyResult, rep: dict) -> str:
     L += ["", "Plots: `r0_by_method.png`, `pre5_by_method.png`; pictures of top-5 placements: `top5_*.png`. "
           "A reading of these results beside the paper's is in `docs/study.md` of the repository.", ""]
     return "\n".join(L)
+
+
+def reading(res: StudyResult) -> list[str]:
+    """A data-driven reading of the run: the gaps to the paper, whether what fails to transfer
+    is stability or preference, and how rare the positives are. Every number is computed here."""
+    recs, out = res.records, []
+    # 1. the largest gaps to the paper, per column
+    gaps = []
+    for m, s in COLUMNS:
+        name = column_name(m, s)
+        pr = paper.TABLE4_AVERAGE.get(name) or (paper.TABLE3.get(m) if name == "joint/NENO" else None)
+        a, p5, n = mean_of(select(recs, m, s))
+        if pr and n:
+            gaps.append((p5 - pr[1], name, p5, pr[1], a, pr[0]))
+    if gaps:
+        worse = [g for g in gaps if g[0] < -0.05]
+        better = [g for g in gaps if g[0] > 0.05]
+        out.append("- Mean Pre@5 below the paper's by more than 0.05: " + (", ".join(
+            f"{g[1]} {g[2]:.2f} vs {g[3]:.2f}" for g in sorted(worse)) or "none") + "; above it: " + (", ".join(
+            f"{g[1]} {g[2]:.2f} vs {g[3]:.2f}" for g in sorted(better, reverse=True)) or "none") + ".")
+    # 2. stability against preference: Pre@5 of the same rankings judged on the stable label only
+    rows = []
+    for m, s in COLUMNS:
+        ok = [r for r in select(recs, m, s) if r["available"] and r["pair"] in res.stable]
+        if not ok:
+            continue
+        st = []
+        for r in ok:
+            sc = res.scores[r["scores_key"]]
+            rows_ = sc if sc.ndim == 2 else sc[None]
+            st.append(float(np.mean([precision_at(x, res.stable[r["pair"]], 5) for x in rows_])))
+        rows.append(f"{column_name(m, s)} {np.mean(st):.2f} stable / {np.mean([r['pre5'] for r in ok]):.2f} valid")
+    if rows:
+        out.append("- Stability against preference (mean Pre@5 of the same rankings, counting a stable placement "
+                   "as a hit, then a valid one): " + "; ".join(rows) + ". Where a column finds stable placements "
+                   "well above chance but valid ones near chance, the models transfer stability and not the "
+                   "preferred orientation, which the per-pair rules change between tasks (e.g. a mug upright on a "
+                   "table but upside down in a rack).")
+    # 3. how rare positives are
+    frac = {k: float(v.mean()) for k, v in res.labels.items() if len(v)}
+    if frac:
+        by_area: dict[str, list[float]] = {}
+        for k, f in frac.items():
+            by_area.setdefault(k.split(":")[1], []).append(f)
+        out.append("- Valid placements among the collision-free test candidates: " + ", ".join(
+            f"{a} {100 * np.mean(v):.1f} %" for a, v in by_area.items()) + f" (fewest: {min(frac, key=frac.get)} "
+            f"{100 * min(frac.values()):.1f} %). The paper's chance R0 of 3.8-5.0 in the racks implies about a fifth "
+            "of its rack candidates were valid; a task with a handful of positives teaches little that holds elsewhere.")
+    out.append("- Every candidate is lowered onto its support before it is labelled (docs/dataset.md), so the "
+               "supporting-contact features, which tell resting from floating in the paper's data, carry less here "
+               "(Table II's contact column).")
+    return out
 
 
 def write_report(res: StudyResult, out: str | Path) -> dict:

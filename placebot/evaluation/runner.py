@@ -34,6 +34,8 @@ class StudyResult:
     records: list[dict] = field(default_factory=list)
     scores: dict[str, np.ndarray] = field(default_factory=dict)
     labels: dict[str, np.ndarray] = field(default_factory=dict)
+    stable: dict[str, np.ndarray] = field(default_factory=dict)
+    """The test splits' stability labels (valid = stable and preferred), for the reading."""
     selection: dict[str, dict] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     data_digest: str = ""
@@ -115,6 +117,7 @@ def run_study(data: str | Path, config: StudyConfig,
     train_valid = {p.key: cached_split(data, p, "train").valid for p in cfg.pool}
     for k, d in test.items():
         res.labels[k] = d.valid
+        res.stable[k] = d.stable
 
     def record(pair: Pair, scenario: str | None, method: str, features: str, scores: np.ndarray | None,
                **extra) -> None:
