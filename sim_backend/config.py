@@ -24,12 +24,12 @@ trajectories in wall time: below 1.0 a trajectory takes longer than its duration
 from __future__ import annotations
 
 import math
-import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 from placebot.errors import choices
+from placebot.io.toml_file import read_toml
 from placebot.service.config import AreaSettings, DaemonConfig, config_from_dict
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.registry import OBJECT_NAMES
@@ -219,16 +219,7 @@ def load_sim_setup(path: str | Path | None) -> SimSetup:
     if path is None:
         return SimSetup()
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError as exc:
-        raise SimConfigError(f"configuration file {str(p)!r} does not exist") from exc
-    except (OSError, UnicodeDecodeError) as exc:
-        raise SimConfigError(f"configuration file {str(p)!r} cannot be read: {exc}") from exc
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SimConfigError(f"configuration file {str(p)!r} is not valid TOML: {exc}") from exc
+    doc = read_toml(p, SimConfigError)
     try:
         return setup_from_dict(doc, p.resolve().parent, str(p))
     except SimConfigError as exc:

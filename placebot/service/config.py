@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 import re
-import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 from typing import Any
@@ -23,6 +22,7 @@ import numpy as np
 from placebot.errors import choices
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import make_pose, rot_x, rot_y, rot_z, validate_pose
+from placebot.io.toml_file import read_toml
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.registry import AREA_NAMES, MESH_SUFFIXES, OBJECT_NAMES
 from placebot.validation import check_int, check_positive
@@ -398,16 +398,7 @@ def load_config(path: str | Path | None) -> DaemonConfig:
     if path is None:
         return DaemonConfig()
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError as exc:
-        raise ServiceConfigError(f"configuration file {str(p)!r} does not exist") from exc
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ServiceConfigError(f"configuration file {str(p)!r} cannot be read: {exc}") from exc
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ServiceConfigError(f"configuration file {str(p)!r} is not valid TOML: {exc}") from exc
+    doc = read_toml(p, ServiceConfigError)
     try:
         return config_from_dict(doc, p.resolve().parent, str(p))
     except ServiceConfigError as exc:
