@@ -8,6 +8,7 @@ import threading
 import time
 
 import numpy as np
+import zenoh
 
 from placebot.devices.arm import JointState
 from placebot.devices.arm_protocol import (
@@ -61,8 +62,11 @@ class ArmNodeDouble:
                 self.pub_gripper.put(dumps(encode_gripper_state(GripperState(time.time(), self.width_m, False, False))))
 
     def _status(self, tid: str, state: str, progress: float = 0.0, message: str = "") -> None:
-        self.pub_status.put(dumps({"trajectory_id": tid, "state": state, "stamp_s": time.time(), "progress": progress,
-                                   "message": message}))
+        try:
+            self.pub_status.put(dumps({"trajectory_id": tid, "state": state, "stamp_s": time.time(),
+                                       "progress": progress, "message": message}))
+        except zenoh.ZError:  # the test closed the session while a motion thread still ran
+            pass
 
     def _on_trajectory(self, query) -> None:
         try:

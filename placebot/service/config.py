@@ -159,12 +159,19 @@ class RankingSettings:
 
 @dataclass(frozen=True)
 class VerifySettings:
-    """Whether a request that does not say verifies its top placements in PyBullet."""
+    """Whether a request that does not say verifies its top placements in PyBullet; and, for
+    requests that execute, how many are verified at a time, in rank order, before the
+    verified ones of that batch are planned (``batch``; 0: verify all ``top_k`` first). The
+    motion starts as soon as one placement is verified and planned, and the placements after
+    it are left unverified (``"verify": null`` in the reply)."""
 
     default: bool = True
+    batch: int = 2
 
     def __post_init__(self) -> None:
         _check_bool(self, "default")
+        if isinstance(self.batch, bool) or not isinstance(self.batch, int) or not 0 <= self.batch <= 100:
+            raise _err(self, "batch", "an integer in [0, 100]", self.batch)
 
 
 @dataclass(frozen=True)

@@ -102,6 +102,47 @@ class PlacePipeline:
         finally:
             on_stage(None)
 
+    def _verify_and_plan(self, obj, area, T_base_area, ranked, q, pair: str, top_k: int, t_received: float,
+                         timings: dict[str, float | None], on_stage: Callable[[str | None], None],
+                         checkpoint: Callable[[], None]):
+        """Verify ``verify.batch`` placements at a time in rank order and plan the verified ones
+        of each batch, until one plans: (checks, chosen index, motion, plan attempts)."""
+        batch, max_attempts = self.config.verify.batch, self.config.planning.max_attempts
+        checks: list[Verification | None] = [None] * len(ranked)
+        timings["verify_s"], timings["plan_s"] = 0.0, 0.0
+        attempts, reasons, any_valid = 0, [], False
+        for s in range(0, len(ranked), batch):
+            on_stage("verify")
+            t = time.perf_counter()
+            checks[s:s + batch] = verify_stage(obj, area, ranked[s:s + batch], self.stability)
+            timings["verify_s"] += time.perf_counter() - t
+            checkpoint()
+            valid = [i for i in range(s, min(s + batch, len(ranked))) if checks[i].valid]  # type: ignore[union-attr]
+            any_valid |= bool(valid)
+            if not valid:
+                continue
+            if timings["to_planning_s"] is None:
+                timings["to_planning_s"] = time.perf_counter() - t_received
+            on_stage("plan")
+            t = time.perf_counter()
+            try:
+                i, motion, n = plan_stage(self.planner, q, obj, area, T_base_area, ranked, valid,
+                                          max_attempts - attempts, checkpoint)
+                timings["plan_s"] += time.perf_counter() - t
+                return checks, i, motion, attempts + n
+            except RequestError as exc:
+                timings["plan_s"] += time.perf_counter() - t
+                if exc.code != "planning_failed":
+                    raise
+                attempts += min(len(valid), max_attempts - attempts)
+                reasons.append(exc.message.split(" tried): ", 1)[-1])
+            if attempts >= max_attempts:
+                break
+        if not any_valid:
+            raise RequestError("no_placement", f"none of the top {top_k} placements of {pair} is stable and preferred "
+                                               f"in simulation; ask for a larger top_k (at most {self.limits.max_top_k})")
+        raise RequestError("planning_failed", f"no placement could be planned ({attempts} tried): " + "; ".join(reasons))
+
     def _run(self, req: PlaceRequest, t_received: float, abort: Callable[[], str | None],
              on_stage: Callable[[str | None], None], timings: dict[str, float | None]) -> dict[str, Any]:
         def checkpoint() -> None:
@@ -121,33 +162,40 @@ class PlacePipeline:
         timings["rank_s"] = time.perf_counter() - t
         checkpoint()
 
-        checks: list[Verification] | None = None
-        if req.verify:
+        checks: list[Verification | None] | None = None
+        lazy = req.execute and req.verify and self.config.verify.batch > 0
+        if req.verify and not lazy:
             on_stage("verify")
             t = time.perf_counter()
-            checks = verify_stage(obj, area, ranked, self.stability)
+            checks = list(verify_stage(obj, area, ranked, self.stability))
             timings["verify_s"] = time.perf_counter() - t
             checkpoint()
-        order = eligible(ranked, checks)
-        timings["to_planning_s"] = time.perf_counter() - t_received
+        order = eligible(ranked, checks) if not lazy else []
+        if not lazy:
+            timings["to_planning_s"] = time.perf_counter() - t_received
 
         chosen_i: int | None = order[0] if order else None
         execution = None
         if req.execute:
-            if not order:
+            if not lazy and not order:
                 raise RequestError("no_placement", f"none of the top {req.top_k} placements of {scored.pair} is stable "
                                                    f"and preferred in simulation; ask for a larger top_k (at most "
                                                    f"{self.limits.max_top_k})")
             assert self.arm is not None and self.planner is not None
-            on_stage("plan")
-            t = time.perf_counter()
             try:
                 q = self.arm.joint_state().position_rad
             except ArmLostError as exc:
                 raise RequestError("arm_lost", str(exc)) from exc
-            chosen_i, motion, attempts = plan_stage(self.planner, q, obj, area, T_base_area, ranked, order,
-                                                    self.config.planning.max_attempts, checkpoint)
-            timings["plan_s"] = time.perf_counter() - t
+            if lazy:
+                checks, chosen_i, motion, attempts = self._verify_and_plan(obj, area, T_base_area, ranked, q, scored.pair,
+                                                                           req.top_k, t_received, timings, on_stage,
+                                                                           checkpoint)
+            else:
+                on_stage("plan")
+                t = time.perf_counter()
+                chosen_i, motion, attempts = plan_stage(self.planner, q, obj, area, T_base_area, ranked, order,
+                                                        self.config.planning.max_attempts, checkpoint)
+                timings["plan_s"] = time.perf_counter() - t
             checkpoint()
             on_stage("execute")
             t = time.perf_counter()
@@ -167,7 +215,8 @@ class PlacePipeline:
 
         rows = []
         for i, r in enumerate(ranked):
-            rows.append(r.to_json() | {"verify": checks[i].to_json() if checks is not None else None})
+            v = checks[i] if checks is not None else None
+            rows.append(r.to_json() | {"verify": v.to_json() if v is not None else None})
         chosen = None
         if chosen_i is not None:
             chosen = rows[chosen_i] | {"T_base_object": (T_base_area @ ranked[chosen_i].T_area_object).tolist()}
