@@ -62,6 +62,11 @@ def test_a_plate_is_placed_in_rack_1_and_judged_in_the_cell(system):
         ex = r["execution"]
         assert [st["name"] for st in ex["steps"]][0] == "approach" and ex["steps"][-1]["name"] == "retreat"
         assert r["timings_s"]["plan_s"] > 0 and r["timings_s"]["to_first_trajectory_s"] > r["timings_s"]["to_planning_s"]
+        # verified two at a time in rank order (verify.batch = 2), up to the batch of the chosen one
+        verified = [c["verify"] is not None for c in r["candidates"]]
+        n = sum(verified)
+        assert verified == [True] * n + [False] * (len(verified) - n) and n % 2 == 0 and n >= r["chosen"]["rank"]
+        assert r["chosen"]["verify"]["stable"] and r["chosen"]["verify"]["preferred"]
         deadline, truth = time.monotonic() + 30, {}
         while time.monotonic() < deadline:
             truth = loads(list(s.get(f"{prefix}/sim/ground_truth", timeout=5))[0].ok.payload.to_bytes())
