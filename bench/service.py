@@ -9,6 +9,14 @@ with the pair's scored candidates cached). Requests are ``execute: false``, ``ve
 ``top_k`` 5: until a planner and an arm node exist, ``to_planning_s`` (arrival to the start of
 planning) stands in for "to the first trajectory". Prints a Markdown table and saves
 bench/results/service.json.
+
+Then (unless ``--execute-repeats 0``) the end-to-end goal itself: a daemon with the Zenoh arm
+and the Viper s850 planner, and the simulated cell at realtime_factor 0, both as processes on
+loopback Zenoh (``placebot.cli.cell_processes``); ``--execute-repeats`` execute requests per
+pair and per top_k (5, the daemon's default, and 10), each in a fresh cell (the scene reset,
+the arm at the ready pose), the pair's candidates already scored (preloaded).
+``to_first_trajectory_s`` (arrival to the arm's acceptance of the first trajectory) is
+reported as median and p99, with the rank, verify and plan medians.
 """
 
 from __future__ import annotations
@@ -76,11 +84,69 @@ def _start_daemon(port: int, prefix: str, tmp: Path) -> subprocess.Popen:
     raise SystemExit("the daemon did not come up within 60 s")
 
 
+EXEC_PAIRS = (("plate", "rack-1"), ("martini", "stemware-holder"))
+EXEC_TOP_K = (5, 10)
+
+
+def _execute_bench(repeats: int, tmp: Path) -> dict:
+    """to_first_trajectory_s and per-stage times of execute requests against daemon + cell."""
+    from placebot.cli.cell_processes import PlacebotProcess, ask_place, wait_token
+    from placebot.cli.cell_processes import free_port as fp
+    from placebot.service.config import ZenohSettings
+    from placebot.service.zenoh_session import open_session
+
+    port, cport, prefix = fp(), fp(), f"bench-exec-{os.getpid()}"
+    preload = json.dumps([f"{o}:{a}" for o, a in EXEC_PAIRS])
+    cfg = tmp / "exec.toml"
+    cfg.write_text(f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n[arm]\ndriver = "zenoh"\n'
+                   f'[ranking]\npreload = {preload}\n[planning]\nmax_attempts = 10\n[sim]\nrealtime_factor = 0\n')
+    daemon = PlacebotProcess("the daemon", ["serve", "--config", str(cfg)], tmp / "daemon.log")
+    sess = open_session(ZenohSettings(listen=(f"tcp/127.0.0.1:{cport}",), connect=(f"tcp/127.0.0.1:{port}",),
+                                      prefix=prefix))
+    out: dict = {}
+    try:
+        wait_token(sess, f"{prefix}/daemon/alive", daemon, 120.0)
+        for top_k in EXEC_TOP_K:
+            for obj, area in EXEC_PAIRS:
+                samples: dict[str, list[float]] = {k: [] for k in ("to_first_trajectory_s", "rank_s", "verify_s",
+                                                                   "plan_s", "to_planning_s")}
+                for i in range(repeats):
+                    sim = PlacebotProcess("the cell", ["sim", "--config", str(cfg), "--object", obj, "--area", area,
+                                                       "--connect", f"tcp/127.0.0.1:{port}",
+                                                       "--connect", f"tcp/127.0.0.1:{cport}"], tmp / "sim.log")
+                    try:
+                        wait_token(sess, f"{prefix}/arm/alive", sim, 60.0)
+                        time.sleep(0.5)
+                        r = ask_place(sess, prefix, {"object": obj, "area": area, "top_k": top_k, "execute": True},
+                                      120.0, daemon)
+                    finally:
+                        sim.stop()
+                    if "error" in r:
+                        raise SystemExit(f"execute request failed: {r['error']}")
+                    for k in samples:
+                        samples[k].append(r["timings_s"][k])
+                out[f"{obj}:{area}@top_k={top_k}"] = {
+                    "top_k": top_k, "pair": f"{obj}:{area}", "samples_s": samples,
+                    "median_s": {k: float(np.median(v)) for k, v in samples.items()},
+                    "p99_s": {k: float(np.percentile(v, 99)) for k, v in samples.items()}}
+        for top_k in EXEC_TOP_K:
+            v = np.concatenate([out[f"{o}:{a}@top_k={top_k}"]["samples_s"]["to_first_trajectory_s"]
+                                for o, a in EXEC_PAIRS])
+            out[f"all@top_k={top_k}"] = {"to_first_trajectory_s": {"median": float(np.median(v)),
+                                                                   "p99": float(np.percentile(v, 99)), "n": len(v)}}
+    finally:
+        sess.close()
+        daemon.stop()
+    return out
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=50, help="warm requests per pair")
     ap.add_argument("--connect", default=None, help="a running daemon's endpoint (default: start one)")
     ap.add_argument("--prefix", default="placebot", help="its key prefix (with --connect)")
+    ap.add_argument("--execute-repeats", type=int, default=10,
+                    help="execute requests per pair and top_k against daemon + cell (0: skip)")
     args = ap.parse_args()
     proc = None
     with tempfile.TemporaryDirectory() as tmp:
@@ -113,6 +179,7 @@ def main() -> int:
             if proc is not None:
                 proc.terminate()
                 proc.wait(timeout=30)
+        execute = _execute_bench(args.execute_repeats, Path(tmp)) if args.execute_repeats > 0 else None
     all_tp = np.concatenate([raw[p]["to_planning_s"] for p in raw])
     result = {
         "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
@@ -120,6 +187,7 @@ def main() -> int:
         "date": time.strftime("%Y-%m-%d"), "repeats": args.repeats, "top_k": 5, "pairs": rows,
         "to_planning_all_pairs_s": {"median": float(np.median(all_tp)), "p99": float(np.percentile(all_tp, 99))},
         "exit_code": None if proc is None else proc.returncode,
+        "execute": execute, "execute_repeats": args.execute_repeats,
     }
     OUT.parent.mkdir(parents=True, exist_ok=True)
     write_json_atomic(OUT, result)
@@ -135,6 +203,19 @@ def main() -> int:
     tp = result["to_planning_all_pairs_s"]
     print(f"\nall pairs, arrival to planning: median {ms(tp['median'])} ms, p99 {ms(tp['p99'])} ms "
           f"({len(all_tp)} requests); saved {OUT}")
+    if execute is not None:
+        print("\n| execute requests | n | to first trajectory ms (median / p99) | rank ms | verify ms | plan ms |")
+        print("|---|---:|---:|---:|---:|---:|")
+        for key, r in execute.items():
+            if key.startswith("all@"):
+                continue
+            m, p = r["median_s"], r["p99_s"]
+            print(f"| {key} | {len(r['samples_s']['rank_s'])} | {ms(m['to_first_trajectory_s'])} / "
+                  f"{ms(p['to_first_trajectory_s'])} | {ms(m['rank_s'])} | {ms(m['verify_s'])} | {ms(m['plan_s'])} |")
+        for top_k in EXEC_TOP_K:
+            a = execute[f"all@top_k={top_k}"]["to_first_trajectory_s"]
+            print(f"all pairs, top_k {top_k}: to first trajectory median {ms(a['median'])} ms, p99 {ms(a['p99'])} ms "
+                  f"({a['n']} requests)")
     return 0
 
 

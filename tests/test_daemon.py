@@ -25,7 +25,7 @@ def daemon(tmp_path_factory):
     port, prefix = free_port(), f"pbtest-{os.getpid()}"
     cfg = toml_config(tmp / "placebot.toml", port, prefix,
                       '[service]\nqueue_size = 1\n[ranking]\npreload = ["martini:stemware-holder"]\n'
-                      '[arm]\ndriver = "zenoh"\n'
+                      '[arm]\ndriver = "zenoh"\n[planning]\nplanner = "none"\n'
                       '[areas.stemware-holder]\nposition_m = [0.45, -0.1, 0.02]\nrpy_deg = [0, 0, 90]\n'
                       '[areas.flat]\n[areas.rack-1]\n[areas.pen-holder]\n')
     d = DaemonProcess(tmp, cfg)
@@ -265,3 +265,13 @@ def test_sigterm_answers_everything_and_exits_cleanly(tmp_path):
         assert "shutting down (SIGTERM)" in log and "placebot daemon stopped" in log and "Traceback" not in log
     finally:
         d.stop()
+
+
+def test_excluded_candidates_are_left_out_of_the_ranking(daemon):
+    _, s, prefix, _ = daemon
+    base = {"object": "martini", "area": "stemware-holder", "top_k": 3, "verify": False}
+    r = ask(s, prefix, base)
+    first, second = r["candidates"][0]["candidate"], r["candidates"][1]["candidate"]
+    r2 = ask(s, prefix, base | {"exclude_candidates": [first]})
+    assert [c["rank"] for c in r2["candidates"]] == [1, 2, 3]
+    assert r2["candidates"][0]["candidate"] == second and first not in [c["candidate"] for c in r2["candidates"]]

@@ -215,3 +215,14 @@ def test_the_document_names_every_key_and_error_code():
     for key in (sk.place, sk.status, sk.stop, sk.alive, ak.joint_state, ak.trajectory, ak.trajectory_status, ak.stop,
                 ak.gripper_command, ak.gripper_state, ak.alive, ak.sim_ground_truth):
         assert f"`{key}`" in text, key
+
+
+def test_exclude_candidates():
+    r = parse({"object": "plate", "area": "flat", "exclude_candidates": [3, 0, 17]})
+    assert r.exclude_candidates == (3, 0, 17)
+    jsonschema.validate(r.to_json(), PLACE_REQUEST_SCHEMA)
+    assert parse({"object": "plate", "area": "flat"}).exclude_candidates == ()
+    for bad in ([-1], [1, 1], [True], "3", [1.5]):
+        e = refused({"request_id": "x", "object": "plate", "area": "flat", "exclude_candidates": bad})
+        assert e.code == "bad_request" and e.request_id == "x"
+        assert e.message.startswith("exclude_candidates must be a list of at most 1000 distinct candidate indices")

@@ -13,30 +13,22 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import signal
-import socket
-import subprocess
-import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
 from placebot.cli.base import Command
-from placebot.errors import PlacebotError
+from placebot.cli.cell_processes import (
+    CellProcessError,
+    PlacebotProcess,
+    free_port,
+    ground_truth,
+    wait_token,
+)
 from placebot.io.atomic import check_writable_dir, write_json_atomic, write_text_atomic
 
 DEFAULT_PLACEMENTS = ("martini:stemware-holder", "plate:rack-1")
-
-
-class DemoError(PlacebotError):
-    """A demo process did not start, answer or stop as it should."""
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def _config_text(port: int, prefix: str, realtime_factor: float, obj: str, area: str, preload: list[str]) -> str:
@@ -45,63 +37,6 @@ def _config_text(port: int, prefix: str, realtime_factor: float, obj: str, area:
             f'[ranking]\npreload = {json.dumps(preload)}\ndefault_top_k = 10\n'
             f'[planning]\nmax_attempts = 10\n'
             f'[sim]\nrealtime_factor = {realtime_factor}\nobject = "{obj}"\narea = "{area}"\n')
-
-
-class _Proc:
-    """A placebot subprocess with its log file."""
-
-    def __init__(self, name: str, args: list[str], log: Path) -> None:
-        self.name, self.log_path = name, log
-        self.log = open(log, "w")  # noqa: SIM115 (closed in stop())
-        self.proc = subprocess.Popen([sys.executable, "-m", "placebot.cli.main", *args], stdout=self.log,
-                                     stderr=subprocess.STDOUT, env=dict(os.environ, PYTHONUNBUFFERED="1"))
-
-    def alive(self) -> bool:
-        return self.proc.poll() is None
-
-    def stop(self, timeout_s: float = 20.0) -> int:
-        if self.alive():
-            self.proc.send_signal(signal.SIGTERM)
-        try:
-            code = self.proc.wait(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            code = self.proc.wait()
-        self.log.close()
-        return code
-
-    def tail(self, n: int = 15) -> str:
-        try:
-            return "\n".join(self.log_path.read_text().splitlines()[-n:])
-        except OSError:
-            return ""
-
-
-def _wait_token(session, key: str, proc: _Proc, timeout_s: float) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if not proc.alive():
-            raise DemoError(f"{proc.name} exited with code {proc.proc.returncode} while starting:\n{proc.tail()}")
-        if list(session.liveliness().get(key, timeout=1.0)):
-            return
-        time.sleep(0.1)
-    raise DemoError(f"{proc.name} did not come up within {timeout_s:.0f} s (no liveliness token {key!r}):\n{proc.tail()}")
-
-
-def _ground_truth(session, prefix: str, settle_timeout_s: float) -> dict:
-    """The cell's ground truth once the released object is judged (or the timeout passes)."""
-    from placebot.service.json_payload import loads
-
-    deadline = time.monotonic() + settle_timeout_s
-    truth: dict = {}
-    while time.monotonic() < deadline:
-        replies = list(session.get(f"{prefix}/sim/ground_truth", timeout=5.0))
-        if replies and replies[0].ok is not None:
-            truth = loads(replies[0].ok.payload.to_bytes())
-            if truth.get("outcome", {}).get("state") == "settled":
-                return truth
-        time.sleep(0.1)
-    return truth
 
 
 class DemoCommand(Command):
@@ -118,9 +53,9 @@ class DemoCommand(Command):
 
     def run(self, args: argparse.Namespace) -> int:
         from placebot.dataset.pairs import parse_pairs
+        from placebot.service.config import ZenohSettings
         from placebot.service.json_payload import dumps, loads
         from placebot.service.zenoh_session import open_session
-        from placebot.service.config import ZenohSettings
 
         out = check_writable_dir(args.out)
         places = tuple(args.place or DEFAULT_PLACEMENTS)
@@ -130,7 +65,7 @@ class DemoCommand(Command):
         write_text_atomic(cfg_path, _config_text(port, prefix, args.realtime_factor, pairs[0].object, pairs[0].area,
                                                  [p.key for p in pairs]))
         print(f"placebot demo: daemon and simulated cell on tcp/127.0.0.1:{port} (config {cfg_path})", flush=True)
-        daemon = _Proc("the daemon", ["serve", "--config", str(cfg_path)], out / "daemon.log")
+        daemon = PlacebotProcess("the daemon", ["serve", "--config", str(cfg_path)], out / "daemon.log")
         session = None
         results, ok_all = [], True
         try:
@@ -138,28 +73,28 @@ class DemoCommand(Command):
             demo_port = free_port()
             session = open_session(ZenohSettings(listen=(f"tcp/127.0.0.1:{demo_port}",),
                                                  connect=(f"tcp/127.0.0.1:{port}",), prefix=prefix))
-            _wait_token(session, f"{prefix}/daemon/alive", daemon, 120.0)
+            wait_token(session, f"{prefix}/daemon/alive", daemon, 120.0)
             for pair in pairs:
                 stem = pair.stem
-                sim = _Proc(f"the simulated cell ({pair.key})",
-                            ["sim", "--config", str(cfg_path), "--object", pair.object, "--area", pair.area,
-                             "--connect", f"tcp/127.0.0.1:{port}", "--connect", f"tcp/127.0.0.1:{demo_port}",
-                             "--final-picture", str(out / f"{stem}.png")], out / f"sim_{stem}.log")
+                sim = PlacebotProcess(f"the simulated cell ({pair.key})",
+                                      ["sim", "--config", str(cfg_path), "--object", pair.object, "--area", pair.area,
+                                       "--connect", f"tcp/127.0.0.1:{port}", "--connect", f"tcp/127.0.0.1:{demo_port}",
+                                       "--final-picture", str(out / f"{stem}.png")], out / f"sim_{stem}.log")
                 try:
-                    _wait_token(session, f"{prefix}/arm/alive", sim, 60.0)
+                    wait_token(session, f"{prefix}/arm/alive", sim, 60.0)
                     time.sleep(0.5)  # the daemon sees the node's token and first joint states
                     t0 = time.perf_counter()
                     req = {"request_id": f"demo-{stem}", "object": pair.object, "area": pair.area, "execute": True}
                     replies = list(session.get(f"{prefix}/place", payload=dumps(req), timeout=args.timeout))
                     if len(replies) != 1 or replies[0].ok is None:
-                        raise DemoError(f"no reply from the daemon to {req}:\n{daemon.tail()}")
+                        raise CellProcessError(f"no reply from the daemon to {req}:\n{daemon.tail()}")
                     reply = loads(replies[0].ok.payload.to_bytes())
                     wall = time.perf_counter() - t0
-                    truth = _ground_truth(session, prefix, 30.0) if "error" not in reply else {}
+                    truth = ground_truth(session, prefix, 30.0) if "error" not in reply else {}
                 finally:
                     code = sim.stop()
                 if code != 0:
-                    raise DemoError(f"{sim.name} exited with code {code}:\n{sim.tail()}")
+                    raise CellProcessError(f"{sim.name} exited with code {code}:\n{sim.tail()}")
                 row = self._report(pair.key, reply, truth, wall, out / f"{stem}.png")
                 ok_all &= row["ok"]
                 results.append(row)
@@ -169,7 +104,7 @@ class DemoCommand(Command):
                 session.close()
             code = daemon.stop()
         if code != 0:
-            raise DemoError(f"the daemon exited with code {code}:\n{daemon.tail()}")
+            raise CellProcessError(f"the daemon exited with code {code}:\n{daemon.tail()}")
         write_json_atomic(out / "demo.json", results)
         print(f"all processes stopped cleanly; replies, ground truth and pictures in {out}/")
         return 0 if ok_all else 1

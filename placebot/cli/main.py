@@ -13,6 +13,7 @@ from placebot.cli.base import Command
 from placebot.cli.dataset_cmd import DatasetCommand
 from placebot.cli.demo_cmd import DemoCommand
 from placebot.cli.evaluate_cmd import EvaluateCommand
+from placebot.cli.experiment_cmd import ExperimentCommand
 from placebot.cli.place_cmd import PlaceCommand
 from placebot.cli.plan_cmd import PlanCommand
 from placebot.cli.rank_cmd import RankCommand
@@ -25,7 +26,7 @@ from placebot.errors import PlacebotError
 
 COMMANDS: tuple[Command, ...] = (ShapesCommand(), DatasetCommand(), TrainCommand(), RankCommand(),
                                  EvaluateCommand(), DemoCommand(), ServeCommand(), PlaceCommand(), SimCommand(),
-                                 RobotCommand(), PlanCommand())
+                                 RobotCommand(), PlanCommand(), ExperimentCommand())
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -158,7 +158,7 @@ class PlacePipeline:
 
         on_stage("rank")
         t = time.perf_counter()
-        scored, ranked, cached = rank_stage(self.cache, obj, area, area_key, req.top_k)
+        scored, ranked, cached = rank_stage(self.cache, obj, area, area_key, req.top_k, req.exclude_candidates)
         timings["rank_s"] = time.perf_counter() - t
         checkpoint()
 

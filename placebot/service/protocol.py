@@ -49,7 +49,10 @@ ERROR_CODES: dict[str, str] = {
     "shutting_down": "the daemon is stopping (SIGTERM) and did not finish the request",
     "internal": "an unexpected error in the daemon (the message says which; it is logged)",
 }
-REQUEST_FIELDS: tuple[str, ...] = ("request_id", "object", "area", "top_k", "verify", "execute", "T_base_area")
+MAX_EXCLUDED = 1000
+"""At most this many candidates may be excluded by one request."""
+REQUEST_FIELDS: tuple[str, ...] = ("request_id", "object", "area", "top_k", "verify", "execute", "T_base_area",
+                                   "exclude_candidates")
 MAX_REQUEST_ID_CHARS = 128
 _auto_ids = itertools.count(1)
 
@@ -79,12 +82,16 @@ class PlaceRequest:
     verify: bool
     execute: bool
     T_base_area: np.ndarray | None = None
+    exclude_candidates: tuple[int, ...] = ()
+    """Candidate indices left out of the ranking (e.g. placements already tried)."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"request_id": self.request_id, "object": self.object, "area": self.area,
                                "top_k": self.top_k, "verify": self.verify, "execute": self.execute}
         if self.T_base_area is not None:
             out["T_base_area"] = self.T_base_area.tolist()
+        if self.exclude_candidates:
+            out["exclude_candidates"] = list(self.exclude_candidates)
         return out
 
 
@@ -173,5 +180,11 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
             T = validate_pose(T, "T_base_area")
         except PoseError as exc:
             raise bad("bad_pose", str(exc)) from exc
-    return PlaceRequest(request_id=rid, object=d["object"],
-                        area=d["area"], top_k=top_k, verify=flags["verify"], execute=flags["execute"], T_base_area=T)
+    excl = d.get("exclude_candidates", [])
+    if (not isinstance(excl, list) or len(excl) > MAX_EXCLUDED
+            or not all(isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in excl)
+            or len(set(excl)) != len(excl)):
+        raise bad("bad_request", f"exclude_candidates must be a list of at most {MAX_EXCLUDED} distinct candidate "
+                                 f"indices (integers >= 0), got {_type_name(excl)} {str(excl)[:80]}")
+    return PlaceRequest(request_id=rid, object=d["object"], area=d["area"], top_k=top_k, verify=flags["verify"],
+                        execute=flags["execute"], T_base_area=T, exclude_candidates=tuple(excl))

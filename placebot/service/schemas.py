@@ -6,7 +6,7 @@ from __future__ import annotations
 from typing import Any
 
 from placebot.devices.arm_protocol import POSE_SCHEMA
-from placebot.service.protocol import ERROR_CODES, MAX_REQUEST_ID_CHARS
+from placebot.service.protocol import ERROR_CODES, MAX_EXCLUDED, MAX_REQUEST_ID_CHARS
 
 OUTCOMES: tuple[str, ...] = ("ranked", "verified", "no_verified_placement", "placed")
 STATUS_STATES: tuple[str, ...] = ("starting", "idle", "working", "stopping")
@@ -46,6 +46,10 @@ PLACE_REQUEST_SCHEMA: dict[str, Any] = {
         "verify": {"type": "boolean", "description": "simulate the top_k in PyBullet (default verify.default)"},
         "execute": {"type": "boolean", "description": "plan and carry out the placement (default false)"},
         "T_base_area": {**POSE_SCHEMA, "description": "the area's pose in the base frame, overriding the configured one"},
+        "exclude_candidates": {"type": "array", "items": {"type": "integer", "minimum": 0}, "maxItems": MAX_EXCLUDED,
+                               "uniqueItems": True,
+                               "description": "candidate indices (as in a reply's candidates) to leave out of the "
+                                              "ranking, e.g. placements already tried"},
     },
 }
 PLACE_REPLY_SCHEMA: dict[str, Any] = {

@@ -1,0 +1,1 @@
+"""The paper's robot experiments (Table V) on the simulated cell: ``placebot experiment robot``."""
