@@ -25,12 +25,17 @@ reply and never stops the node.
 from __future__ import annotations
 
 import logging
-import signal
 import threading
 import time
 from typing import Any
 
-from placebot.devices.arm_protocol import ArmKeys, encode_gripper_state, encode_joint_state, node_error
+from placebot.devices.arm_protocol import (
+    ArmKeys,
+    encode_gripper_state,
+    encode_joint_state,
+    node_error,
+)
+from placebot.io.shutdown import ShutdownRequest
 from placebot.service.config import ZenohSettings
 from placebot.service.json_payload import PayloadError, dumps, loads
 from placebot.service.zenoh_session import open_session
@@ -39,7 +44,11 @@ from sim_backend.cell import SimCell, TrajectoryEvent
 from sim_backend.config import SimSetup
 from sim_backend.errors import CommandError, SimError
 from sim_backend.pacing import Pacer
-from sim_backend.requests import parse_gripper_command, parse_trajectory_request, peek_trajectory_id
+from sim_backend.requests import (
+    parse_gripper_command,
+    parse_trajectory_request,
+    peek_trajectory_id,
+)
 
 log = logging.getLogger(__name__)
 
@@ -79,8 +88,7 @@ class SimNode:
         self.keys = ArmKeys(setup.prefix, setup.node)
         self._lock = threading.Lock()
         self._closing = threading.Event()
-        self._shutdown = threading.Event()
-        self._shutdown_reason = ""
+        self._shutdown = ShutdownRequest()
         self._exit_code = 0
         self._closed = False
         self._refusing = False  # set first on shutdown: no new motion is accepted
@@ -258,20 +266,14 @@ class SimNode:
 
     # --- the main loop and shutdown -------------------------------------------------------------
     def request_shutdown(self, reason: str) -> None:
-        self._shutdown_reason = reason
-        self._shutdown.set()
-
-    def _on_signal(self, signum: int, _frame: Any) -> None:
-        self.request_shutdown(signal.Signals(signum).name)
+        self._shutdown.request(reason)
 
     def run(self) -> int:
         """Serve until SIGTERM/SIGINT or :meth:`request_shutdown`; then shut down; the exit code."""
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGTERM, self._on_signal)
-            signal.signal(signal.SIGINT, self._on_signal)
+        self._shutdown.install_signal_handlers()
         while not self._shutdown.wait(TICK_S):
             pass
-        log.info("shutting down (%s)", self._shutdown_reason)
+        log.info("shutting down (%s)", self._shutdown.reason)
         self.close()
         return self._exit_code
 

@@ -13,7 +13,6 @@ stopped, waiting requests are answered ``shutting_down``, the one in flight gets
 from __future__ import annotations
 
 import logging
-import signal
 import threading
 import time
 from typing import Any
@@ -22,6 +21,7 @@ from placebot.devices.arm import Arm
 from placebot.devices.gripper import Gripper
 from placebot.devices.registry import make_device
 from placebot.features import FEATURE_VERSION
+from placebot.io.shutdown import ShutdownRequest
 from placebot.learning.model import load_model
 from placebot.service.config import DaemonConfig
 from placebot.service.errors import RequestError
@@ -48,8 +48,7 @@ class Daemon:
         self.config = config
         self.keys = ServiceKeys(config.zenoh.prefix)
         self.notifier = notifier or Notifier()
-        self._shutdown = threading.Event()
-        self._shutdown_reason = ""
+        self._shutdown = ShutdownRequest()
         self._status_lock = threading.Lock()
         self._state = "starting"
         self._heartbeat = time.monotonic()
@@ -174,24 +173,18 @@ class Daemon:
 
     # --- the main loop and shutdown -----------------------------------------------------------
     def request_shutdown(self, reason: str) -> None:
-        self._shutdown_reason = reason
-        self._shutdown.set()
-
-    def _on_signal(self, signum: int, _frame: Any) -> None:
-        self.request_shutdown(signal.Signals(signum).name)
+        self._shutdown.request(reason)
 
     def run(self) -> int:
         """Serve until SIGTERM/SIGINT or :meth:`request_shutdown`; then shut down; 0."""
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGTERM, self._on_signal)
-            signal.signal(signal.SIGINT, self._on_signal)
+        self._shutdown.install_signal_handlers()
         last_status = 0.0
         while not self._shutdown.wait(TICK_S):
             self._heartbeat = time.monotonic()
             if self._heartbeat - last_status >= self.config.service.status_period_s:
                 self.publish_status()
                 last_status = self._heartbeat
-        log.info("shutting down (%s)", self._shutdown_reason)
+        log.info("shutting down (%s)", self._shutdown.reason)
         self.close()
         return 0
 
@@ -200,7 +193,7 @@ class Daemon:
             return
         with self._status_lock:
             self._state = "stopping"
-        self.notifier.stopping(f"stopping ({self._shutdown_reason or 'closed'})")
+        self.notifier.stopping(f"stopping ({self._shutdown.reason or 'closed'})")
         self.publish_status()
         if self.arm is not None:
             self.arm.stop("daemon shutting down")
