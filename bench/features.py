@@ -9,8 +9,10 @@ Per pair, 1800 distinct candidates: those ``generate_candidates`` keeps (collisi
 lowered; 100 locations x 18 orientations each) for seeds 0, 1, 2, ... until there are 1800.
 Times are CPU seconds of this one process (numpy and BLAS pinned to one thread), the median of
 the repeats; the area's index is built once per pair beforehand (and timed on its own), as a
-caller ranking many candidates in one area does. Prints a Markdown table and saves
-bench/results/features.json.
+caller ranking many candidates in one area does. The loops compiled with numba are compiled
+beforehand; what compiling costs is measured apart: the wall time of the first ``featurize``
+call in a fresh process, with an empty numba cache (as in CI from a clean clone) and then with
+the cache that call left. Prints a Markdown table and saves bench/results/features.json.
 """
 
 from __future__ import annotations
@@ -23,10 +25,13 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 import argparse
 import platform
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
+import numba
 import numpy as np
 
 from placebot.candidates.generate import generate_candidates
@@ -59,12 +64,39 @@ def cpu_median(repeats: int, fn, *args) -> float:
     return statistics.median(times)
 
 
+FIRST_CALL = """
+import time
+from placebot.features import FeatureConfig, featurize, point_clouds
+from placebot.geometry.transforms import make_pose
+from placebot.shapes.registry import get_shape
+cfg = FeatureConfig()
+op, ap = point_clouds(get_shape("mug", "object"), get_shape("flat", "area"), cfg, seed=0)
+t = time.perf_counter()
+featurize(op, ap, make_pose(t=[0.0, 0.0, 0.05]), cfg)
+print(time.perf_counter() - t)
+"""
+
+
+def first_call_s() -> tuple[float, float]:
+    """Wall time [s] of the first ``featurize`` call in a fresh process: with an empty numba
+    cache (compiling), then with the cache it left."""
+    with tempfile.TemporaryDirectory() as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache)
+        run = [sys.executable, "-c", FIRST_CALL]
+        cold, warm = (float(subprocess.run(run, env=env, check=True, capture_output=True, text=True).stdout)
+                      for _ in range(2))
+    return cold, warm
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeats", type=int, default=5, help="runs of the fast path per pair (median)")
     ap.add_argument("--reference-repeats", type=int, default=3, help="runs of the reference per pair (median)")
     args = ap.parse_args()
     cfg = FeatureConfig()
+    jit_cold_s, jit_warm_s = first_call_s()
+    print(f"  first featurize call: {jit_cold_s:.2f} s with an empty numba cache, {jit_warm_s:.2f} s cached",
+          file=sys.stderr)
     rows = []
     for o, a in PAIRS:
         obj, area = get_shape(o, "object"), get_shape(a, "area")
@@ -91,7 +123,8 @@ def main() -> int:
     result = {"date": time.strftime("%Y-%m-%d %H:%M"),
               "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
                          f"numpy {np.__version__}",
-              "repeats": args.repeats, "reference_repeats": args.reference_repeats, "rows": rows}
+              "numba": numba.__version__, "repeats": args.repeats, "reference_repeats": args.reference_repeats,
+              "first_call_empty_cache_s": jit_cold_s, "first_call_cached_s": jit_warm_s, "rows": rows}
     out = Path(__file__).parent / "results"
     out.mkdir(exist_ok=True)
     write_json_atomic(out / "features.json", result)
@@ -103,6 +136,8 @@ def main() -> int:
     for r in rows:
         print(f"| {r['pair']} | {r['candidates']} | {r['reference_cpu_s']:.3f} | {r['reference_per_s']:.0f} | "
               f"{r['fast_cpu_s']:.3f} | {r['fast_per_s']:.0f} | {r['speedup']:.1f} | {r['index_build_cpu_s']:.3f} |")
+    print(f"\nFirst featurize call in a fresh process (wall s): {jit_cold_s:.2f} with an empty numba cache, "
+          f"{jit_warm_s:.2f} with it filled.")
     return 0 if all(r["same_features"] for r in rows) else 1
 
 

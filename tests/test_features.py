@@ -15,6 +15,11 @@ from placebot.features import (
 )
 from placebot.features.below import BelowIndex
 from placebot.features.below_table import BelowTable
+from placebot.features.environment_signature import (
+    _by_einsum,
+    _point_region,
+    environment_signatures,
+)
 from placebot.features.errors import FeatureError
 from placebot.features.range_max import RangeMax2D
 from placebot.features.reference import featurize_reference, region_index_reference
@@ -133,6 +138,37 @@ def test_region_index_bins_boundaries_as_the_reference(rng):
     assert np.array_equal(reg, reg_ref) and np.array_equal(rho, rho_ref)
 
 
+def test_compiled_region_bins_boundaries_as_the_reference(rng):
+    rel = rng.normal(size=(8000, 3))
+    k = 1000
+    rel[:k, 1] = rel[:k, 0]  # dy = dx
+    rel[k:2 * k, 1] = -rel[k:2 * k, 0]  # dy = -dx
+    rel[2 * k:3 * k, 0] = 0.0
+    rel[3 * k:4 * k, 1] = 0.0
+    rel[4 * k:5 * k, 2] = 0.0
+    rel[5 * k:6 * k] = 0.0  # the placing point itself
+    rel[6 * k:7 * k] = rng.integers(-2, 3, size=(k, 3))  # every kind of tie at once
+    rel[7 * k:8 * k, 2] = np.hypot(rel[7 * k:8 * k, 0], rel[7 * k:8 * k, 1])  # on the cone, up to rounding
+    got = [_point_region(*r) for r in rel]
+    rho_ref, reg_ref = region_index_reference(rel)
+    assert np.array_equal([g[1] for g in got], reg_ref) and np.array_equal([g[0] for g in got], rho_ref)
+
+
+def test_environment_walk_counts_as_every_point_against_every_candidate(clouds, rng):
+    _, ap = clouds[("plate", "rack-1")]
+    index = AreaIndex.build(ap, CFG.contact_cell_m)
+    p = ap.min(axis=0) + rng.random((200, 3)) * (ap.max(axis=0) - ap.min(axis=0))
+    r2 = rng.uniform(0.0001, 0.05, 200)
+    # exact ties: the radius of candidate i through area point i (squared as einsum sums it)
+    p[:50] = np.round(p[:50] * 64.0) / 64.0
+    rel = ap[:50] - p[:50]
+    r2[:50] = np.einsum("ik,ik->i", rel, rel)
+    counts, nearest = environment_signatures(index.signature_tree, p, r2)
+    expected = _by_einsum(ap, p, r2)
+    assert np.array_equal(counts, expected[0]) and np.array_equal(nearest, expected[1])
+    assert counts[:50].sum() > 0 and np.all(counts.sum(axis=1) < len(ap))
+
+
 def test_squared_norm_sums_as_the_reference_einsum(rng):
     rel = rng.normal(size=(20, 1000, 3)) * rng.uniform(0.01, 10.0)
     assert np.array_equal(squared_norm(rel[..., 0], rel[..., 1], rel[..., 2]), np.einsum("cpk,cpk->cp", rel, rel))
@@ -146,6 +182,14 @@ def test_fast_path_matches_the_reference_on_generated_candidates():
         op, ap = point_clouds(obj, area, CFG, seed=0)
         assert len(T) > 300
         assert_same_features(featurize(op, ap, T, CFG), featurize_reference(op, ap, T, CFG))
+
+
+def test_fast_path_is_bit_for_bit_the_reference_on_resting_placements(clouds):
+    rng = np.random.default_rng(4)
+    for key in (("spoon", "pen-holder"), ("mug", "flat")):
+        op, ap = clouds[key]
+        T = poses_over(150, rng, op)
+        np.testing.assert_array_equal(featurize(op, ap, T, CFG), featurize_reference(op, ap, T, CFG))
 
 
 def test_fast_path_matches_the_reference_when_every_rotation_differs(clouds):

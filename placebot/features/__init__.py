@@ -42,9 +42,12 @@ Two implementations compute these definitions. ``placebot.features.reference`` i
 straightforward one (every object point placed, every area point tested against every
 candidate); ``featurize`` is the fast one (``compute``): the object's points once per distinct
 rotation, the area's through an :class:`AreaIndex` (kd-tree walks for caging and signatures, a
-bounded search for the contacts). It returns the reference's numbers (the same counts and
-empty regions, everything else within float32 rounding; in practice bit for bit), checked in
-``tests/test_features.py``; the speed is in BENCHMARKS.md.
+bounded search for the contacts), each candidate's walks and searches in loops compiled with
+numba (``@numba.njit(cache=True)``, no fastmath: the same IEEE operations in the same order as
+the reference's numpy code). It returns the reference's numbers (the same counts and empty
+regions, everything else within float32 rounding; in practice bit for bit), checked in
+``tests/test_features.py``; the speed is in BENCHMARKS.md. The loops are compiled on first use
+and cached next to the modules (``__pycache__``, or ``NUMBA_CACHE_DIR``).
 """
 
 from placebot.features.area_index import AreaIndex

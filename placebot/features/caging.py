@@ -8,100 +8,111 @@ The zones split the object's axis-aligned box (area frame, at the placement) sca
 
 Every feature is an extreme coordinate of the area points in a union of zones: the highest
 point of each column (j, k), and per layer i the highest x of zones (i, 0, *), the lowest x of
-(i, 2, *), the highest y of (i, *, 0) and the lowest y of (i, *, 2). The area's kd-tree is
-walked for all candidates at once, as a branch and bound: a node inside the cage whose box lies
-in one column (or one layer's side zone) gives that extreme from its box; a node stays in the
-walk only while its box could still beat the best known value of an extreme it overlaps, and
-the leaves that remain are looked at point by point. A point's zone is a monotone function of
-each coordinate, so a box's corners decide every test exactly: the result is the reference's
+(i, 2, *), the highest y of (i, *, 0) and the lowest y of (i, *, 2). Per candidate, a compiled
+loop walks the area's kd-tree as a branch and bound: a node is entered only while its box
+meets the cage and could still beat the best known value of an extreme it overlaps; the points
+of the leaves reached are tested one by one, exactly as the reference tests them. A point's
+zone and its offset from the centre are monotone functions of each coordinate (and rounding is
+monotone), so a box's corners bound its points' tests exactly: the result is the reference's
 (``placebot.features.reference``) to the last bit.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
-from placebot.features.tree import PointTree, children, expand_ranges, rank
-
-POINT_BATCH = 1 << 16
-"""Points looked at per step, at the leaves."""
-RANGES = ((0, 0), (0, 1), (0, 2), (1, 1), (1, 2), (2, 2))
-"""The zone ranges lo..hi a box can span along an axis."""
-RANGE_OF = np.full(9, -1, dtype=np.int64)
-for _r, (_lo, _hi) in enumerate(RANGES):
-    RANGE_OF[_lo * 3 + _hi] = _r
+from placebot.features.tree import PointTree, heap_arrays
 
 
-def _zone(d: np.ndarray, inner: np.ndarray) -> np.ndarray:
-    """Zone index 0/1/2 (uint8) of offsets d [m] along an axis, for the centre zone's half-widths
-    ``inner`` [m]: as the reference's ``(d > -inner) + (d > inner)``."""
-    return (d > -inner).view(np.uint8) + (d > inner).view(np.uint8)
+@numba.njit(cache=True, inline="always")
+def _zone(d: float, inner: float) -> int:
+    """Zone index 0/1/2 of an offset d [m], as the reference's ``(d > -inner) + (d > inner)``."""
+    return (1 if d > -inner else 0) + (1 if d > inner else 0)
 
 
-def _range_min(best: np.ndarray, axis: int) -> np.ndarray:
-    """The minimum of ``best`` over each zone range of ``axis`` (length 3), as a last axis of 6."""
-    b0, b1, b2 = (np.take(best, i, axis=axis) for i in range(3))
-    m01, m12 = np.minimum(b0, b1), np.minimum(b1, b2)
-    return np.stack([b0, m01, np.minimum(m01, b2), b1, m12, b2], axis=-1)
+@numba.njit(cache=True, inline="always")
+def _range_min(best: np.ndarray, base: int, stride: int, a: int, b: int) -> float:
+    """The least of ``best[base + stride * i]`` for i in a..b."""
+    m = np.inf
+    for i in range(a, b + 1):
+        m = min(m, best[base + stride * i])
+    return m
 
 
-class _Extremes:
-    """The best values so far of C candidates, every one to be maximized: the highest z of each
-    column (j, k) relative to the box centre (``top``, (C,9)), and per layer i (``sides``, 4 x
-    (C,3)) x of zones (i, 0, *), -x of (i, 2, *), y of (i, *, 0) and -y of (i, *, 2) [m]."""
-
-    def __init__(self, n: int) -> None:
-        self.top = np.full(n * 9, -np.inf)
-        self.sides = [np.full(n * 3, -np.inf) for _ in range(4)]
-
-    def add(self, c: np.ndarray, zi: np.ndarray, zj: np.ndarray, zk: np.ndarray, top_z: np.ndarray,
-            lo_x: np.ndarray, hi_x: np.ndarray, lo_y: np.ndarray, hi_y: np.ndarray) -> None:
-        """Points or boxes of candidates c, each in zone (zi, zj, zk) (a box's zone along an axis
-        counts only where it is one): highest z relative to the centre, lowest and highest x, y
-        [m]."""
-        np.maximum.at(self.top, c * 9 + zj * 3 + zk, top_z)
-        layer = c * 3 + zi
-        for s, (sel, v) in enumerate(((zj == 0, hi_x), (zj == 2, -lo_x), (zk == 0, hi_y), (zk == 2, -lo_y))):
-            w = np.flatnonzero(sel)
-            np.maximum.at(self.sides[s], layer.take(w), v.take(w))
-
-    def bounds(self) -> tuple[np.ndarray, list[np.ndarray]]:
-        """The best values' minima over zone ranges: (C*36,) of the columns (range of j, range
-        of k), and for each side (C*6,) over layers."""
-        n = len(self.top) // 9
-        top = _range_min(_range_min(self.top.reshape(n, 3, 3), 2), 1)  # (C, range of k, range of j)
-        return np.swapaxes(top, 1, 2).ravel(), [_range_min(s.reshape(n, 3), 1).ravel() for s in self.sides]
-
-    def features(self, lo: np.ndarray, hi: np.ndarray, empty: float) -> np.ndarray:
-        n = len(lo)
-        out = np.full((n, 21), empty)
-        top = self.top.reshape(n, 9)
-        out[:, 0:9] = np.where(np.isfinite(top), top, empty)
-        s0, s1, s2, s3 = (s.reshape(n, 3) for s in self.sides)
-        gaps = (lo[:, 0:1] - s0, -s1 - hi[:, 0:1], lo[:, 1:2] - s2, -s3 - hi[:, 1:2])
-        for s, v in enumerate(gaps):
-            for i in range(3):
-                out[:, 9 + 4 * i + s] = np.where(np.isfinite(v[:, i]), v[:, i], empty)
-        return out
-
-
-def _add_points(ext: _Extremes, tree: PointTree, ci: np.ndarray, point: np.ndarray, C: list[np.ndarray],
-                O: list[np.ndarray], K: list[np.ndarray]) -> None:
-    """Add the tree's points ``point`` (tree order) to the extremes of candidates ``ci``, exactly
-    as the reference: their offsets from the box centre C, inside the cage O, zoned by K."""
-    x, y, z = (tree.xyz[k].take(point) for k in range(3))
-    d = [x - C[0].take(ci), y - C[1].take(ci), z - C[2].take(ci)]
-    inside = (np.abs(d[0]) <= O[0].take(ci)) & (np.abs(d[1]) <= O[1].take(ci)) & (np.abs(d[2]) <= O[2].take(ci))
-    sel = np.flatnonzero(inside)
-    ci = ci.take(sel)
-    zj, zk, zi = (_zone(d[k].take(sel), K[k].take(ci)).astype(np.int64) for k in range(3))
-    x, y = x.take(sel), y.take(sel)
-    ext.add(ci, zi, zj, zk, d[2].take(sel), x, x, y, y)
-
-
-SIDES = ((0, 1, True), (0, 1, False), (1, 0, True), (1, 0, False))
-"""Per side feature (-x, +x, -y, +y): its axis, the other horizontal axis, and whether it is the
-low zone (0: the highest coordinate in it counts) or the high one (2: the lowest)."""
+@numba.njit(cache=True)
+def _caging(node_lo: np.ndarray, node_hi: np.ndarray, ranges: np.ndarray, first_leaf: int, xyz: np.ndarray,
+            lo: np.ndarray, hi: np.ndarray, outer: float, centre: float, empty: float) -> np.ndarray:
+    n = len(lo)
+    out = np.empty((n, 21))
+    top = np.empty(9)
+    sides = np.empty(12)  # side s, layer i at 3s + i: x of (i,0,*), -x of (i,2,*), y of (i,*,0), -y of (i,*,2)
+    stack = np.empty(2 * 64, dtype=np.int64)
+    mid, half, inner = np.empty(3), np.empty(3), np.empty(3)
+    dl, dh, zl, zh = np.empty(3), np.empty(3), np.empty(3, dtype=np.int64), np.empty(3, dtype=np.int64)
+    X, Y, Z = xyz[0], xyz[1], xyz[2]
+    for c in range(n):
+        for a in range(3):
+            mid[a] = (lo[c, a] + hi[c, a]) / 2.0
+            e = max((hi[c, a] - lo[c, a]) / 2.0, 1e-9)
+            half[a], inner[a] = outer * e, centre * e
+        top[:] = -np.inf
+        sides[:] = -np.inf
+        stack[0], size = 0, 1
+        while size:
+            size -= 1
+            h = stack[size]
+            meets = True
+            for a in range(3):
+                dl[a], dh[a] = node_lo[h, a] - mid[a], node_hi[h, a] - mid[a]
+                if dh[a] < -half[a] or dl[a] > half[a]:
+                    meets = False
+            if not meets:
+                continue
+            if h >= first_leaf:
+                for pt in range(ranges[h, 0], ranges[h, 1]):
+                    x, y, z = X[pt], Y[pt], Z[pt]
+                    dx, dy, dz = x - mid[0], y - mid[1], z - mid[2]
+                    if abs(dx) <= half[0] and abs(dy) <= half[1] and abs(dz) <= half[2]:
+                        zj, zk, zi = _zone(dx, inner[0]), _zone(dy, inner[1]), _zone(dz, inner[2])
+                        col = zj * 3 + zk
+                        top[col] = max(top[col], dz)
+                        if zj == 0:
+                            sides[zi] = max(sides[zi], x)
+                        elif zj == 2:
+                            sides[3 + zi] = max(sides[3 + zi], -x)
+                        if zk == 0:
+                            sides[6 + zi] = max(sides[6 + zi], y)
+                        elif zk == 2:
+                            sides[9 + zi] = max(sides[9 + zi], -y)
+                continue
+            for a in range(3):
+                zl[a], zh[a] = _zone(dl[a], inner[a]), _zone(dh[a], inner[a])
+            # could a point of the box beat the best value of an extreme it overlaps?
+            useful = False
+            bound = min(dh[2], half[2])
+            for j in range(zl[0], zh[0] + 1):
+                if bound > _range_min(top, 3 * j, 1, zl[1], zh[1]):
+                    useful = True
+            il, ih = zl[2], zh[2]
+            if not useful and zl[0] == 0 and node_hi[h, 0] > _range_min(sides, 0, 1, il, ih):
+                useful = True
+            if not useful and zh[0] == 2 and -node_lo[h, 0] > _range_min(sides, 3, 1, il, ih):
+                useful = True
+            if not useful and zl[1] == 0 and node_hi[h, 1] > _range_min(sides, 6, 1, il, ih):
+                useful = True
+            if not useful and zh[1] == 2 and -node_lo[h, 1] > _range_min(sides, 9, 1, il, ih):
+                useful = True
+            if useful:
+                stack[size], stack[size + 1] = 2 * h + 1, 2 * h + 2
+                size += 2
+        for col in range(9):
+            out[c, col] = top[col] if np.isfinite(top[col]) else empty
+        for i in range(3):
+            v = (lo[c, 0] - sides[i], -sides[3 + i] - hi[c, 0], lo[c, 1] - sides[6 + i], -sides[9 + i] - hi[c, 1])
+            for s in range(4):
+                out[c, 9 + 4 * i + s] = v[s] if np.isfinite(v[s]) else empty
+    return out
 
 
 def caging_features(
@@ -110,72 +121,6 @@ def caging_features(
     """(C,21) for object boxes ``lo``/``hi`` (C,3) [m] and the area's tree: 9 column heights
     (highest area point in column (j,k), relative to the box centre, j-major), then for each
     layer i the side distances to the -x, +x, -y, +y zones [m]."""
-    n = len(lo)
-    c = (lo + hi) / 2.0
-    e = np.maximum((hi - lo) / 2.0, 1e-9)
-    oe, ce = outer * e, centre * e  # as the reference
-    C, O, K = ([np.ascontiguousarray(a[:, k]) for k in range(3)] for a in (c, oe, ce))
-    ext = _Extremes(n)
-    fc, fn = np.arange(n), np.zeros(n, dtype=np.int64)
-    for level in range(tree.depth):
-        values = tree.sorted_forms[level][0]
-        width = values.shape[2]
-        low = [tree.lo[level][k].take(fn) for k in range(3)]  # the box
-        high = [tree.hi[level][k].take(fn) for k in range(3)]
-        mid, half, inner = ([a[k].take(fc) for k in range(3)] for a in (C, O, K))  # the cage
-        dl = [low[k] - mid[k] for k in range(3)]  # relative to the cage's centre, as the reference
-        dh = [high[k] - mid[k] for k in range(3)]
-        meets = ((dh[0] >= -half[0]) & (dl[0] <= half[0]) & (dh[1] >= -half[1]) & (dl[1] <= half[1])
-                 & (dh[2] >= -half[2]) & (dl[2] <= half[2]))
-        inside = [(dl[k] >= -half[k]) & (dh[k] <= half[k]) for k in range(3)]
-        (jl, jh), (kl, kh), (il, ih) = ((_zone(dl[k], inner[k]), _zone(dh[k], inner[k])) for k in range(3))
-        # a box inside the cage across x and y and in one column: its highest point in the cage,
-        # which is its highest point unless it reaches above (then a search in its sorted z)
-        top_done = meets & inside[0] & inside[1] & (jl == jh) & (kl == kh)
-        w = np.flatnonzero(top_done)
-        v = dh[2].take(w)
-        over = np.flatnonzero(v > half[2].take(w))
-        if len(over):
-            wo = w.take(over)
-            node = fn.take(wo)
-            r = rank(values[4], node, half[2].take(wo), right=True, offset=mid[2].take(wo))
-            v[over] = values[4].ravel().take(node * width + r - 1) - mid[2].take(wo)
-        v = np.where(v >= -half[2].take(w), v, -np.inf)
-        np.maximum.at(ext.top, fc.take(w) * 9 + jl.take(w) * 3 + kl.take(w), v)
-        # a box inside the cage across the other two axes and in one layer, reaching a side zone:
-        # its point nearest the object in that zone (a search in its sorted coordinates, unless
-        # the box lies wholly in the zone)
-        zones = ((jl, jh), (kl, kh))
-        side_done = []
-        for s, (a, other, low_zone) in enumerate(SIDES):
-            z_lo, z_hi = zones[a]
-            done = meets & inside[other] & inside[2] & (il == ih) & ((z_lo == 0) if low_zone else (z_hi == 2))
-            side_done.append(done)
-            w = np.flatnonzero(done)
-            v = (high[a] if low_zone else low[a]).take(w)
-            part = np.flatnonzero(~(((z_hi == 0) if low_zone else (z_lo == 2)).take(w) & inside[a].take(w)))
-            if len(part):
-                wp = w.take(part)
-                node = fn.take(wp)
-                r = rank(values[a], node, (-inner[a] if low_zone else inner[a]).take(wp), right=True,
-                         offset=mid[a].take(wp))
-                v[part] = values[a].ravel().take(node * width + (r - 1 if low_zone else r))
-            d = v - mid[a].take(w)
-            ha = half[a].take(w)
-            v = np.where((d >= -ha) & (d <= ha), v if low_zone else -v, -np.inf)
-            np.maximum.at(ext.sides[s], fc.take(w) * 3 + il.take(w), v)
-        # a box stays while it could beat the best value of an extreme it overlaps
-        top_b, side_b = ext.bounds()
-        jr, kr, ir = RANGE_OF.take(jl * 3 + jh), RANGE_OF.take(kl * 3 + kh), RANGE_OF.take(il * 3 + ih)
-        useful = ~top_done & (np.minimum(dh[2], half[2]) > top_b.take(fc * 36 + jr * 6 + kr))
-        layers = fc * 6 + ir
-        for s, (sel, v) in enumerate(((jl == 0, high[0]), (jh == 2, -low[0]), (kl == 0, high[1]), (kh == 2, -low[1]))):
-            useful |= ~side_done[s] & sel & (v > side_b[s].take(layers))
-        split = np.flatnonzero(meets & useful)
-        fc, fn = np.repeat(fc.take(split), 2), children(fn.take(split))
-    start = tree.starts[tree.depth]
-    which, point = expand_ranges(start.take(fn), np.diff(start).take(fn))
-    ci = fc.take(which)
-    for s in range(0, len(point), POINT_BATCH):  # small temporaries, in cache
-        _add_points(ext, tree, ci[s:s + POINT_BATCH], point[s:s + POINT_BATCH], C, O, K)
-    return ext.features(lo, hi, empty)
+    node_lo, node_hi, ranges = heap_arrays(tree)
+    return _caging(node_lo, node_hi, ranges, (1 << tree.depth) - 1, np.ascontiguousarray(tree.xyz),
+                   np.ascontiguousarray(lo), np.ascontiguousarray(hi), float(outer), float(centre), float(empty))

@@ -3,10 +3,10 @@
 The candidates are sorted by rotation and taken in blocks of ``CHUNK``; per block, what
 depends only on the rotation is computed once per distinct rotation
 (:class:`~placebot.features.rotations.RotatedObject`) and the area is searched through its
-:class:`~placebot.features.area_index.AreaIndex`: the contacts (:mod:`.contacts`), caging
-(:mod:`.caging`) and signatures (:mod:`.signatures`) modules say how each group stays equal to
-the straightforward :mod:`placebot.features.reference`. Memory is bounded by ``CHUNK`` times the
-area's points.
+:class:`~placebot.features.area_index.AreaIndex`, candidate by candidate in compiled loops: the
+contacts (:mod:`.contacts`), caging (:mod:`.caging`) and signatures (:mod:`.signatures`)
+modules say how each group stays equal to the straightforward
+:mod:`placebot.features.reference`. Memory is bounded by ``CHUNK`` times the object's points.
 """
 
 from __future__ import annotations
@@ -27,7 +27,7 @@ from placebot.shapes.base import Shape
 
 NUM_FEATURES = 120
 CHUNK = 512
-"""Candidates per vectorized block: bounds the memory of the walks."""
+"""Candidates per block: bounds the memory of the object's side of the signatures."""
 OBJECT_CLUSTER = 16
 """Object points per cluster of the contact search."""
 
@@ -101,7 +101,6 @@ def featurize(
     clusters = PointTree.build(obj, OBJECT_CLUSTER, sort_forms=False)
     out = np.empty((len(T), NUM_FEATURES), dtype=np.float32)
     order = np.argsort(rotation_groups(T), kind="stable")  # blocks of few rotations
-    area_scale = float(np.abs(area).max())
     obj_scale = float(np.abs(obj).max()) * np.sqrt(3.0)
     for s in range(0, len(T), CHUNK):
         ids = order[s:s + CHUNK]
@@ -115,6 +114,5 @@ def featurize(
         out[ids, 0:3] = contact_features(idx.table, idx.top, clusters.starts[clusters.depth], rotated.points,
                                          rotated.cluster_lo, rotated.cluster_hi, rot, t, cfg.contact_k)
         out[ids, 3:24] = caging_features(idx.tree, lo, hi, cfg.cage_scale, cfg.cage_centre_scale, cfg.empty)
-        margin = ROUNDING * (1.0 + area_scale + float(np.abs(p).max()))
-        out[ids, 24:120] = signature_features(rotated, t, p, idx.tree, cfg.signature_radius_factor, cfg.empty, margin)
+        out[ids, 24:120] = signature_features(rotated, t, p, idx.signature_tree, cfg.signature_radius_factor, cfg.empty)
     return out

@@ -4,33 +4,144 @@ the placing area, and the min, max and variance of the k smallest (paper: Featur
 Only the k smallest distances matter, so most object points need no search. The object's
 points are grouped in small clusters (the leaves of its kd-tree); a cluster's lowest point
 minus the highest area point the search can find in the grid cells under it bounds every
-distance in it from below. The clusters are measured in the order of their bounds, a few per
-round: after each round the k-th smallest distance so far bounds the answer from above, and a
-candidate stops at the first cluster whose lower bound exceeds it. Each measured point is
-measured exactly as in the reference (the same :class:`~placebot.features.below.BelowIndex`
-search, mostly by :class:`~placebot.features.below_table.BelowTable` look-up), so the k smallest
-are the same numbers.
+distance in it from below (rounding is monotone, so the bound is exact). Per candidate, a
+compiled loop measures the clusters from the lowest up, skipping those whose bound exceeds the
+k-th smallest distance so far and stopping at the first whose lowest point is above it by more
+than the highest area point under the whole object. Each measured point is measured exactly as
+in the reference (the same :class:`~placebot.features.below.BelowIndex` search, mostly by
+:class:`~placebot.features.below_table.BelowTable` look-up, with the same floating-point
+operations in the same order), so the k smallest are the same numbers.
 """
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from placebot.features.below_table import BelowTable
 from placebot.features.range_max import RangeMax2D
 
-ROUND = 4
-"""Clusters measured per candidate and round after the first."""
+
+@numba.njit(cache=True, inline="always")
+def _count_at_or_below(keys: np.ndarray, key: float, lo: int, hi: int) -> int:
+    """``np.searchsorted(keys, key, side="right")`` for sorted keys, the number at or below key,
+    known to lie in lo..hi."""
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if keys[mid] <= key:
+            lo = mid + 1
+        else:
+            hi = mid
+    return lo
 
 
-def _distances(below: BelowTable, q: tuple[np.ndarray, np.ndarray, np.ndarray], m: int, members: np.ndarray,
-               valid: np.ndarray, rot: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Vertical distances (P, S) [m] of the points ``members`` (P, S) of the rotated object
-    (``q``: x, y, z (R*M,) of R rotations of m points) at rotation ``rot`` (P,) translated by
-    t (P,3) [m]; inf where not ``valid``."""
-    idx = (rot[:, None] * m + members).ravel()
-    x, y, z = ((q[k].take(idx).reshape(members.shape) + t[:, k:k + 1]).ravel() for k in range(3))
-    return np.where(valid, below.drop(x, y, z).reshape(members.shape), np.inf)
+@numba.njit(cache=True, inline="always")
+def _top_query(table: np.ndarray, block: int, fill: float, i0: int, i1: int, j0: int, j1: int) -> float:
+    """``RangeMax2D.query`` of one rectangle."""
+    nx, ny = table.shape[2], table.shape[3]
+    i0, i1, j0, j1 = i0 // block, i1 // block, j0 // block, j1 // block
+    if i1 < 0 or i0 > nx - 1 or j1 < 0 or j0 > ny - 1:
+        return fill
+    i0, i1 = min(max(i0, 0), nx - 1), min(max(i1, 0), nx - 1)
+    j0, j1 = min(max(j0, 0), ny - 1), min(max(j1, 0), ny - 1)
+    a, n = 0, i1 - i0 + 1
+    while (2 << a) <= n:
+        a += 1
+    b, n = 0, j1 - j0 + 1
+    while (2 << b) <= n:
+        b += 1
+    ia, jb = i1 - (1 << a) + 1, j1 - (1 << b) + 1
+    m = max(max(table[a, b, i0, j0], table[a, b, ia, j0]), max(table[a, b, i0, jb], table[a, b, ia, jb]))
+    return max(m, fill)
+
+
+@numba.njit(cache=True, inline="always")
+def _cells(x: float, y: float, ox: float, oy: float, cell_m: float) -> tuple[int, int]:
+    """``BelowIndex.cell_of`` of one position."""
+    return np.int64(np.floor((x - ox) / cell_m)), np.int64(np.floor((y - oy) / cell_m))
+
+
+@numba.njit(cache=True)
+def _contacts(q: np.ndarray, starts: np.ndarray, cluster_lo: np.ndarray, cluster_hi: np.ndarray,
+              z_order: np.ndarray, rot: np.ndarray, t: np.ndarray, k: int, ox: float, oy: float, cell_m: float,
+              nx: int, ny: int, z_min: float, span: float, bin_m: float, nbins: int, last: np.ndarray,
+              keys: np.ndarray, cells: np.ndarray, heights: np.ndarray, table: np.ndarray, block: int,
+              fill: float) -> np.ndarray:
+    """(C,k) the k smallest vertical distances of each placement, sorted."""
+    n, n_clusters = len(rot), len(starts) - 1
+    out = np.empty((n, k))
+    kept = np.empty(k)
+    width = 0
+    for j in range(n_clusters):
+        width = max(width, starts[j + 1] - starts[j])
+    buf_z, buf_rel = np.empty(width), np.empty(width)
+    buf_cell, buf_b = np.empty(width, dtype=np.int64), np.empty(width, dtype=np.int64)
+    buf_pos, buf_upper = np.empty(width, dtype=np.int32), np.empty(width, dtype=np.int32)
+    for c in range(n):
+        r = rot[c]
+        tx, ty, tz = t[c, 0], t[c, 1], t[c, 2]
+        # the highest area point the search can find under the whole object
+        lx, ly, hx, hy = np.inf, np.inf, -np.inf, -np.inf
+        for j in range(n_clusters):
+            lx, ly = min(lx, cluster_lo[r, j, 0]), min(ly, cluster_lo[r, j, 1])
+            hx, hy = max(hx, cluster_hi[r, j, 0]), max(hy, cluster_hi[r, j, 1])
+        i0, j0 = _cells(lx + tx, ly + ty, ox, oy, cell_m)
+        i1, j1 = _cells(hx + tx, hy + ty, ox, oy, cell_m)
+        under = _top_query(table, block, fill, i0, i1, j0, j1)
+        filled, worst, at = 0, 0, np.inf  # kept[:filled] so far; kept[worst] = at, the largest
+        for o in range(n_clusters):  # the clusters from the lowest up
+            j = z_order[r, o]
+            lz = cluster_lo[r, j, 2] + tz
+            if filled == k:
+                if lz - under > at:  # and so are those of every cluster after it
+                    break
+                i0, j0 = _cells(cluster_lo[r, j, 0] + tx, cluster_lo[r, j, 1] + ty, ox, oy, cell_m)
+                i1, j1 = _cells(cluster_hi[r, j, 0] + tx, cluster_hi[r, j, 1] + ty, ox, oy, cell_m)
+                if lz - _top_query(table, block, fill, i0, i1, j0, j1) > at:
+                    continue
+            first, size = starts[j], starts[j + 1] - starts[j]
+            for i in range(size):  # the table look-ups, without branches (vectorized)
+                x, y, z = q[r, first + i, 0] + tx, q[r, first + i, 1] + ty, q[r, first + i, 2] + tz
+                ci, cj = np.int64(np.floor((x - ox) / cell_m)), np.int64(np.floor((y - oy) / cell_m))
+                inside = (ci >= 0) & (ci < nx) & (cj >= 0) & (cj < ny)
+                cell = ci * ny + cj if inside else np.int64(-1)
+                rel = min(max(z - z_min, -1.0), span - 1.0)
+                b = min(max(np.int64(np.floor(rel / bin_m)), 0), nbins - 1)
+                b -= np.int64((np.float64(b) * bin_m > rel) & (b > 0))
+                b += np.int64((np.float64(b + 1) * bin_m < rel) & (b < nbins - 1))
+                flat = max(cell, 0) * (nbins + 1) + b
+                buf_z[i], buf_rel[i], buf_cell[i], buf_b[i] = z, rel, cell, b
+                buf_pos[i], buf_upper[i] = last[flat], last[flat + 1]
+            for i in range(size):
+                z, rel, cell, b = buf_z[i], buf_rel[i], buf_cell[i], buf_b[i]
+                pos, upper = np.int64(buf_pos[i]), np.int64(buf_upper[i])
+                if upper != pos:
+                    key = np.float64(cell) * span + rel
+                    base = np.float64(max(cell, 0)) * span
+                    if cell >= 0 and base + np.float64(b) * bin_m <= key <= base + np.float64(b + 1) * bin_m:
+                        pos = _count_at_or_below(keys, key, pos + 1, upper + 1) - 1
+                    else:
+                        pos = _count_at_or_below(keys, key, 0, len(keys)) - 1
+                pos_c = min(max(pos, 0), len(keys) - 1)
+                if cell >= 0 and pos >= 0 and cells[pos_c] == cell and rel >= 0.0:
+                    d = z - heights[pos_c]
+                else:
+                    d = z - z_min
+                if filled < k:
+                    kept[filled] = d
+                    filled += 1
+                elif d < at:
+                    kept[worst] = d
+                else:
+                    continue
+                if filled == k:
+                    worst = 0
+                    for s in range(1, k):
+                        if kept[s] > kept[worst]:
+                            worst = s
+                    at = kept[worst]
+        out[c] = np.sort(kept)
+    return out
 
 
 def contact_features(
@@ -42,39 +153,13 @@ def contact_features(
     rotated points q (R,M,3) and their cluster boxes ``cluster_lo``/``cluster_hi`` (R,K,3)
     [m]; cluster j holds the points ``starts[j]:starts[j + 1]``) and translation t (C,3) [m].
     A point with no area below it measures its height above the area's lowest point."""
-    n = len(rot)
-    m_points = q.shape[1]
-    qs = tuple(np.ascontiguousarray(q[..., k]).ravel() for k in range(3))
-    sizes = np.diff(starts)
-    n_clusters, width = len(sizes), int(sizes.max())
-    members = starts[:-1, None] + np.arange(width)
-    valid = np.arange(width) < sizes[:, None]
-    members = np.where(valid, members, starts[:-1, None])
-    lo = cluster_lo[rot] + t[:, None, :]  # (C,K,3), the boxes' extremes as the points have them
-    hi = cluster_hi[rot] + t[:, None, :]
-    c0, c1 = below.below.cell_of(lo[..., :2]), below.below.cell_of(hi[..., :2])
-    bound = lo[..., 2] - top.query(c0[..., 0], c1[..., 0], c0[..., 1], c1[..., 1])  # (C,K)
-    # the clusters in the order of their bounds, a few at a time: after each round the k-th
-    # smallest distance so far bounds the answer, and a candidate stops at the first cluster
-    # whose lower bound exceeds it
-    order = np.argsort(bound, axis=1, kind="stable")
-    bounds = np.take_along_axis(bound, order, axis=1)
-    kept = np.full((n, k), np.inf)  # the k smallest distances so far
-    upper = np.full(n, np.inf)
-    active = np.arange(n)
-    at, m = 0, min(n_clusters, -(-k // int(sizes.min())))  # the first round measures k points at least
-    while len(active):
-        span = np.arange(at, min(at + m, n_clusters))
-        pick = order[active[:, None], span]  # (A, m) clusters
-        use = valid[pick] & (bounds[active[:, None], span] <= upper[active, None])[..., None]
-        rows = np.repeat(active, len(span))
-        d = _distances(below, qs, m_points, members[pick.ravel()], use.reshape(-1, width), rot[rows], t[rows])
-        merged = np.concatenate([kept[active], d.reshape(len(active), -1)], axis=1)
-        kept[active] = np.partition(merged, k - 1, axis=1)[:, :k]
-        upper[active] = kept[active].max(axis=1)
-        at += len(span)
-        if at >= n_clusters:
-            break
-        active = active[bounds[active, at] <= upper[active]]
-        m = ROUND
+    bw = below.below
+    kept = _contacts(
+        np.ascontiguousarray(q), np.ascontiguousarray(starts, dtype=np.int64), np.ascontiguousarray(cluster_lo),
+        np.ascontiguousarray(cluster_hi), np.argsort(cluster_lo[..., 2], axis=1, kind="stable"),
+        np.ascontiguousarray(rot, dtype=np.int64), np.ascontiguousarray(t),
+        int(k), float(bw.origin_xy[0]), float(bw.origin_xy[1]), float(bw.cell_m), int(bw.nx), int(bw.ny),
+        float(bw.z_min), float(bw.span), float(below.bin_m), int(below.nbins), below.last, bw.keys, bw.cells,
+        bw.heights, top.table, int(top.block), float(top.fill),
+    )
     return np.stack([kept.min(axis=1), kept.max(axis=1), kept.var(axis=1)], axis=1)

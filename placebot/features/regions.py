@@ -66,20 +66,9 @@ def region_index(rel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def squared_norm(dx: np.ndarray, dy: np.ndarray, dz: np.ndarray) -> np.ndarray:
     """dx^2 + dy^2 + dz^2 [m^2], summed in the order of the reference's ``np.einsum`` (x, z,
-    then y: checked in the tests); :func:`within` settles the rare ties with einsum itself."""
+    then y: checked in the tests); the environment's walk settles the rare near ties with einsum
+    itself (``placebot.features.environment_signature``)."""
     return (dx * dx + dz * dz) + dy * dy
-
-
-def within(dx: np.ndarray, dy: np.ndarray, dz: np.ndarray, r2: np.ndarray) -> np.ndarray:
-    """Whether offsets (dx, dy, dz) [m] are shorter than sqrt(r2) [m], decided as the reference
-    decides it (``np.einsum`` of the offsets against ``r2``)."""
-    d2 = squared_norm(dx, dy, dz)
-    inside = d2 < r2
-    close = np.flatnonzero(np.abs(d2 - r2) <= ROUNDING * r2)
-    if len(close):
-        rel = np.stack([dx.take(close), dy.take(close), dz.take(close)], axis=1)
-        inside[close] = np.einsum("ik,ik->i", rel, rel) < r2.take(close)
-    return inside
 
 
 def near_boundary(rel: np.ndarray, margin: float) -> np.ndarray:

@@ -27,11 +27,9 @@ def ratio_features(c_ab: np.ndarray, t_ab: np.ndarray, empty: float) -> np.ndarr
 
 def signature_features(
     rotated: RotatedObject, t: np.ndarray, p: np.ndarray, tree: PointTree, radius_factor: float, empty: float,
-    margin: float,
 ) -> np.ndarray:
     """(C,96) for C placements of the object (``rotated``, translations t (C,3) [m]) with
-    placing points p (C,3) [m] in the area given by its kd-tree; ``margin`` [m] is the slack of
-    the environment's box tests (see :func:`environment_signatures`)."""
+    placing points p (C,3) [m] in the area given by its kd-tree."""
     counts_o, c_ab, rho_max = object_signatures(list(rotated.regions), rotated.points, rotated.rot, t, p)
-    counts_e, t_ab = environment_signatures(tree, p, (radius_factor * rho_max) ** 2, margin)  # r^2 as the reference
+    counts_e, t_ab = environment_signatures(tree, p, (radius_factor * rho_max) ** 2)  # r^2 as the reference
     return np.concatenate([counts_o, counts_e, ratio_features(c_ab, t_ab, empty)], axis=1)

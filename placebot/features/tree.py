@@ -1,18 +1,18 @@
-"""A balanced kd-tree over a point cloud, stored level by level, for queries vectorized over
-many candidates at once.
+"""A balanced kd-tree over a point cloud, stored level by level.
 
 Level ``l`` has ``2**l`` nodes; node ``n`` of level ``l`` holds the points
 ``starts[l][n]:starts[l][n + 1]`` (in tree order) and its children are nodes ``2n`` and
 ``2n + 1`` of level ``l + 1``. Each node is split at the median of its widest axis, so the nodes
 of a level differ in size by at most one point and every node's box (the tight bounds of its
-points) is compact. A query walks all candidates down the levels together: a node that lies
-wholly inside or outside of what a candidate asks about is settled from its box and its point
-count; only the leaves that straddle a boundary are looked at point by point.
+points) is compact. The features' compiled walks (caging, the environment's signature) take
+the nodes in heap order (:func:`heap_arrays`): a node that lies wholly inside or outside of
+what a candidate asks about is settled from its box and its point count; only the leaves that
+straddle a boundary are looked at point by point.
 
-Coordinates are stored axis by axis (``xyz[0]`` holds every x): the walks work on one-dimensional
-arrays, which numpy gathers and combines several times faster than rows of three. Each node also
-keeps its points' values along the five directions of the signature's planes, sorted, so that
-a node across one plane is split by a binary search (:func:`rank`).
+Coordinates are stored axis by axis (``xyz[0]`` holds every x). A tree may also keep each
+node's values along the five directions of the signature's planes, sorted (``sort_forms``), so
+that a node across one plane is split by a binary search (:func:`rank`); the area's trees do
+not (the compiled walks split such nodes instead).
 """
 
 from __future__ import annotations
@@ -85,14 +85,6 @@ def _sorted_rows(forms: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.
     return np.take_along_axis(values, by, axis=2), np.take_along_axis(index, by, axis=2)
 
 
-def expand_ranges(first: np.ndarray, size: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """For ranges ``[first[i], first[i] + size[i])``: (which range, index) of every element of
-    every range, range by range."""
-    which = np.repeat(np.arange(len(size)), size)
-    begin = np.repeat(np.cumsum(size) - size - first, size)
-    return which, np.arange(len(which)) - begin
-
-
 def rank(values: np.ndarray, rows: np.ndarray, x: np.ndarray, right: bool,
          offset: np.ndarray | None = None) -> np.ndarray:
     """For rows (R, W) of sorted ``values``: the number of values v of row ``rows[i]`` below
@@ -114,9 +106,11 @@ def rank(values: np.ndarray, rows: np.ndarray, x: np.ndarray, right: bool,
     return lo
 
 
-def children(nodes: np.ndarray) -> np.ndarray:
-    """The children ``2n, 2n + 1`` of each node, in order."""
-    out = np.empty(2 * len(nodes), dtype=np.int64)
-    out[0::2] = 2 * nodes
-    out[1::2] = out[0::2] + 1
-    return out
+def heap_arrays(tree: PointTree) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The tree's nodes in heap order, for the compiled walks: node ``2**l - 1 + n`` is node n of
+    level l (children of heap node h: ``2h + 1``, ``2h + 2``; leaves from ``2**depth - 1``).
+    Returns boxes lo, hi (H,3) [m] and point ranges (H,2) (tree order)."""
+    lo = np.ascontiguousarray(np.concatenate(tree.lo, axis=1).T)
+    hi = np.ascontiguousarray(np.concatenate(tree.hi, axis=1).T)
+    ranges = np.concatenate([np.stack([b[:-1], b[1:]], axis=1) for b in tree.starts]).astype(np.int64)
+    return lo, hi, ranges
