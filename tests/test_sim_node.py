@@ -3,6 +3,7 @@ listens where the daemon would; the node connects as it would to the daemon): li
 joint state at 100 Hz or more, trajectories (raw and through ``ZenohArm``), busy, the stop,
 the gripper (through ``ZenohGripper``), the ground truth, malformed commands and SIGTERM."""
 
+import contextlib
 import os
 import re
 import subprocess
@@ -125,11 +126,12 @@ def ask(sess, key: str, payload, timeout_s: float = 10.0) -> dict:
     return loads(replies[0].ok.payload.to_bytes())
 
 
-@pytest.fixture(scope="module")
-def node(tmp_path_factory):
-    tmp = tmp_path_factory.mktemp("sim")
-    port, prefix = free_port(), f"simtest-{os.getpid()}"
-    cfg = write_config(tmp / "placebot.toml", port, prefix, "realtime_factor = 1.0\njoint_state_rate_hz = 200\n")
+@contextlib.contextmanager
+def running_node(tmp: Path, tag: str, sim_lines: str):
+    """A node subprocess on a free port with ``sim_lines`` in its [sim] table; (session, keys,
+    process) while it is alive; it must exit 0 when stopped."""
+    port, prefix = free_port(), f"{tag}-{os.getpid()}"
+    cfg = write_config(tmp / "placebot.toml", port, prefix, sim_lines)
     sess = session(listen=[f"tcp/127.0.0.1:{port}"])
     proc = NodeProcess(tmp, cfg)
     keys = ArmKeys(prefix, "arm")
@@ -140,6 +142,12 @@ def node(tmp_path_factory):
         code = proc.stop()
         sess.close()
     assert code == 0, proc.output()
+
+
+@pytest.fixture(scope="module")
+def node(tmp_path_factory):
+    with running_node(tmp_path_factory.mktemp("sim"), "simtest", "realtime_factor = 1.0\njoint_state_rate_hz = 200\n") as n:
+        yield n
 
 
 def current_joints(sess, keys: ArmKeys) -> np.ndarray:
@@ -339,18 +347,8 @@ def test_malformed_gripper_commands(node):
 @pytest.fixture
 def fast_node(tmp_path):
     """A node of its own, as fast as the machine steps (realtime factor 0)."""
-    port, prefix = free_port(), f"simfast-{os.getpid()}"
-    cfg = write_config(tmp_path / "placebot.toml", port, prefix, "realtime_factor = 0\n")
-    sess = session(listen=[f"tcp/127.0.0.1:{port}"])
-    proc = NodeProcess(tmp_path, cfg)
-    keys = ArmKeys(prefix, "arm")
-    try:
-        wait_alive(sess, keys.alive, proc)
-        yield sess, keys, proc
-    finally:
-        code = proc.stop()
-        sess.close()
-    assert code == 0, proc.output()
+    with running_node(tmp_path, "simfast", "realtime_factor = 0\n") as n:
+        yield n
 
 
 def test_a_place_motion_through_the_daemons_execute_stage(fast_node):
