@@ -18,8 +18,10 @@ on, one placing area and the held object, stepped at a fixed physics rate.
 - **The gripper** (:class:`sim_backend.gripper_model.GripperModel`) moves its plates at
   ``gripper_speed_m_s``; the finger joints follow. The object is held by a fixed
   constraint between the tcp and the object, made when the closing plates reach the object
-  lying between them at its grasp (and at start-up, where the object is in the hand at its
-  grasp ``Shape.grasp.T_object_tcp``), removed when the plates open past its width: then
+  lying between them at one of its grasps (``Shape.grasps``), and at start-up, where the
+  object is in the hand at the configured grasp (``[sim] grasp``, the object's own by
+  default); :meth:`SimCell.hold` hands it over again in any of its grasps, as an operator
+  would. It is removed when the plates open past its width: then
   the object falls or settles under physics, and :class:`sim_backend.judge.SettleWatcher`
   judges where it came to rest. The plates themselves never touch the object (their
   contacts with it are filtered out); while it is held nothing of the robot does, after the
@@ -58,7 +60,8 @@ from placebot.motion.robot_model import FINGER_JOINTS, default_urdf_path
 from placebot.physics._pybullet import pb
 from placebot.physics.config import PhysicsConfig
 from placebot.physics.world import Body, PhysicsWorld
-from placebot.shapes.base import Shape
+from placebot.shapes.base import Grasp, Shape
+from placebot.shapes.errors import ShapeError
 from sim_backend.config import SimConfig
 from sim_backend.errors import CellError, CommandError
 from sim_backend.follower import StepTarget, TrajectoryFollower
@@ -75,7 +78,7 @@ CONSTRAINT_MAX_FORCE_N = 2000.0
 """The fixed constraint that holds the object is this strong [N] (the object weighs < 1 kg)."""
 GRASP_POSITION_TOL_M = 0.01
 GRASP_ROTATION_TOL_DEG = 15.0
-"""Closing plates grip the object when it lies within these of its grasp relative to the tcp."""
+"""Closing plates grip the object when it lies within these of one of its grasps relative to the tcp."""
 GRIPPER_LINKS: tuple[str, ...] = ("tool0", "gripper_base", "tcp", "finger_left", "finger_right")
 TCP_LINK = "tcp"
 
@@ -126,6 +129,10 @@ class SimCell:
         if obj.kind != "object" or obj.grasp is None:
             raise CellError(f"the cell holds an object at its grasp; {obj.kind} {obj.name!r} has no grasp "
                             "(use a database object)")
+        try:
+            self.held_grasp: Grasp = obj.grasp_named(config.grasp) if config.grasp else obj.grasp
+        except ShapeError as exc:
+            raise CellError(str(exc)) from exc
         try:
             self.T_base_area = validate_pose(T_base_area, "T_base_area")
         except PoseError as exc:
@@ -185,8 +192,7 @@ class SimCell:
             q0 = self.limits.check(np.radians(self.config.initial_joints_deg), "sim.initial_joints_deg")
         except JointError as exc:
             raise CellError(str(exc)) from exc
-        grasp = self.obj.grasp
-        assert grasp is not None
+        grasp = self.held_grasp
         if grasp.width_m > self.max_opening_m:
             raise CellError(f"object {self.obj.name!r} needs a {grasp.width_m:.3f} m opening; the gripper opens "
                             f"{self.max_opening_m:.3f} m")
@@ -199,6 +205,7 @@ class SimCell:
         self.gripper = GripperModel(self.max_opening_m, self.config.gripper_speed_m_s, grasp.width_m, grasp.width_m)
         self.object_body: Body = self.world.add_dynamic(self.obj, self.T_base_tcp() @ invert(grasp.T_object_tcp))
         self._constraint: int | None = None
+        self._closing_on: Grasp | None = None
         self._attach()
         self.watcher = SettleWatcher(self.config, self.obj, self.area, self.T_base_area)
         self.follower: TrajectoryFollower | None = None
@@ -255,15 +262,53 @@ class SimCell:
             if not touching:
                 pb.setCollisionFilterPair(self.robot, self.object_body.uid, link, -1, 1, physicsClientId=cid)
 
-    def _graspable_width(self) -> float | None:
-        """The object's grasp width [m] when it lies between the plates at its grasp."""
-        grasp = self.obj.grasp
-        assert grasp is not None
+    def _grasp_between_plates(self) -> Grasp | None:
+        """The grasp at which the object lies between the plates (the nearest, within
+        :data:`GRASP_POSITION_TOL_M` and :data:`GRASP_ROTATION_TOL_DEG`), if any."""
         T_tcp_object = invert(self.T_base_tcp()) @ self.T_base_object()
-        T_ref = invert(grasp.T_object_tcp)
-        off = float(np.linalg.norm(T_tcp_object[:3, 3] - T_ref[:3, 3]))
-        turn = math.degrees(float(rotation_angle(T_tcp_object[:3, :3], T_ref[:3, :3])))
-        return grasp.width_m if off <= GRASP_POSITION_TOL_M and turn <= GRASP_ROTATION_TOL_DEG else None
+        best: tuple[float, Grasp] | None = None
+        for grasp in self.obj.grasps:
+            T_ref = invert(grasp.T_object_tcp)
+            off = float(np.linalg.norm(T_tcp_object[:3, 3] - T_ref[:3, 3]))
+            turn = math.degrees(float(rotation_angle(T_tcp_object[:3, :3], T_ref[:3, :3])))
+            if off <= GRASP_POSITION_TOL_M and turn <= GRASP_ROTATION_TOL_DEG and (best is None or off < best[0]):
+                best = (off, grasp)
+        return None if best is None else best[1]
+
+    def _graspable_width(self) -> float | None:
+        """The grasp width [m] of the grasp the object lies between the plates at, if any."""
+        g = self._grasp_between_plates()
+        if g is not None:
+            self._closing_on = g
+        return None if g is None else g.width_m
+
+    def hold(self, grasp_name: str) -> Grasp:
+        """Hand the object over into the gripper at its grasp ``grasp_name`` (as an operator
+        would: wherever it was, it is now between the plates, closed on it at the grasp's
+        width). :class:`CommandError` ``busy`` while a trajectory runs or the plates move,
+        ``bad_request`` for a grasp the object does not have."""
+        if self.follower is not None or self.gripper.moving:
+            raise CommandError("busy", "the arm or the gripper is moving; hand the object over when it is still")
+        try:
+            grasp = self.obj.grasp_named(grasp_name)
+        except ShapeError as exc:
+            raise CommandError("bad_request", str(exc)) from exc
+        if grasp.width_m > self.max_opening_m:
+            raise CommandError("bad_request", f"grasp {grasp.name!r} needs a {grasp.width_m:.3f} m opening; the "
+                                              f"gripper opens {self.max_opening_m:.3f} m")
+        cid = self.world.cid
+        if self._constraint is not None:
+            pb.removeConstraint(self._constraint, physicsClientId=cid)
+            self._constraint = None
+        for j in self._fingers:
+            pb.resetJointState(self.robot, j, grasp.width_m / 2.0, 0.0, physicsClientId=cid)
+        self.world.set_pose(self.object_body, self.T_base_tcp() @ invert(grasp.T_object_tcp))
+        self.gripper = GripperModel(self.max_opening_m, self.config.gripper_speed_m_s, grasp.width_m, grasp.width_m)
+        self.held_grasp = grasp
+        self._attach()
+        self.watcher.grasped()
+        log.info("the %s is handed over in grasp %s (%.1f mm)", self.obj.name, grasp.name, grasp.width_m * 1e3)
+        return grasp
 
     # --- commands -------------------------------------------------------------------------------
     @property
@@ -335,6 +380,8 @@ class SimCell:
         self.q = np.array([s[0] for s in js])
         self.qd = np.array([s[1] for s in js])
         if gev.grasped:
+            if self._closing_on is not None:
+                self.held_grasp = self._closing_on
             self._attach()
             self.watcher.grasped()
         if gev.released:
@@ -417,4 +464,6 @@ class SimCell:
         return {"stamp_s": self.time_s, "T_base_object": T.tolist(), "T_base_area": self.T_base_area.tolist(),
                 "T_area_object": (invert(self.T_base_area) @ T).tolist(), "object": self.obj.name,
                 "area": self.area_name, "area_shape": self.area.name,
-                "gripper": {"width_m": g.width_m, "holding": g.holding}, "outcome": self.outcome.to_json()}
+                "gripper": {"width_m": g.width_m, "holding": g.holding,
+                            "grasp": self.held_grasp.name if g.holding else None},
+                "outcome": self.outcome.to_json()}

@@ -72,8 +72,9 @@ class SimConfig:
     ``joint_state_rate_hz`` [Hz] (>= 100), ``gripper_state_rate_hz`` and ``status_rate_hz``
     [Hz] (>= 10: the gripper state, and the trajectory status while moving).
 
-    The scene: ``object`` (the held object, a database name), ``area`` (a configured
-    ``[areas.NAME]``), ``initial_joints_deg`` (6 joint angles [deg], the ready pose by
+    The scene: ``object`` (the held object, a database name), ``grasp`` (the grasp it is held
+    in at start-up, one of the object's grasps, ``placebot shapes grasps OBJECT``; empty: its
+    own), ``area`` (a configured ``[areas.NAME]``), ``initial_joints_deg`` (6 joint angles [deg], the ready pose by
     default), the table the robot stands on (its top is the base's z = 0 plane;
     ``table_size_m`` x and y [m], ``table_center_m`` its centre's x and y in the base frame
     [m], ``table_height_m`` [m] down to the floor).
@@ -99,6 +100,7 @@ class SimConfig:
     gripper_state_rate_hz: float = 20.0
     status_rate_hz: float = 20.0
     object: str = "martini"
+    grasp: str = ""
     area: str = "stemware-holder"
     initial_joints_deg: tuple[float, ...] = READY_JOINTS_DEG
     table_size_m: tuple[float, ...] = (1.2, 1.0)
@@ -127,6 +129,15 @@ class SimConfig:
         _rate(self, "status_rate_hz", MIN_STATE_RATE_HZ, 1000.0)
         if not isinstance(self.object, str) or self.object not in OBJECT_NAMES:
             raise SimConfigError(f"SimConfig.object {self.object!r} is unknown; valid: {choices(OBJECT_NAMES)}")
+        if not isinstance(self.grasp, str):
+            raise SimConfigError(f"SimConfig.grasp must be a grasp's name (empty: the object's own), got {self.grasp!r}")
+        if self.grasp:
+            from placebot.shapes.registry import get_shape
+
+            names = get_shape(self.object, "object").grasp_names
+            if self.grasp not in names:
+                raise SimConfigError(f"SimConfig.grasp {self.grasp!r} is not a grasp of {self.object!r}; valid: "
+                                     f"{choices(names)} (empty: the object's own)")
         if not isinstance(self.area, str) or not self.area:
             raise SimConfigError(f"SimConfig.area must be the name of a configured [areas.NAME], got {self.area!r}")
         object.__setattr__(self, "initial_joints_deg", _numbers(self, "initial_joints_deg", 6))

@@ -14,6 +14,10 @@
   undeclared first on shutdown.
 - ``{prefix}/sim/ground_truth``: a queryable answered with the object's and the area's poses
   and the judgement of a released object (:meth:`sim_backend.cell.SimCell.ground_truth`).
+- ``{prefix}/sim/hold``: a queryable (``{"grasp": NAME}``): the object is handed over into the
+  still gripper in that grasp (:meth:`sim_backend.cell.SimCell.hold`), as an operator hands a
+  real arm the object in the grasp a plan-only request chose; answered ``{"grasp", "width_m"}``
+  or an error (``bad_request``, ``busy``).
 
 Threads: one sim thread steps the cell, paced by :class:`sim_backend.pacing.Pacer`, and
 publishes; Zenoh's callbacks parse requests and hand them to the cell under one lock; the
@@ -46,6 +50,7 @@ from sim_backend.errors import CommandError, SimError
 from sim_backend.pacing import Pacer
 from sim_backend.requests import (
     parse_gripper_command,
+    parse_hold_request,
     parse_trajectory_request,
     peek_trajectory_id,
 )
@@ -116,6 +121,7 @@ class SimNode:
         self._decls = [self.session.declare_queryable(k.trajectory, self._on_trajectory),
                        self.session.declare_queryable(k.gripper_command, self._on_gripper),
                        self.session.declare_queryable(k.sim_ground_truth, self._on_ground_truth),
+                       self.session.declare_queryable(k.sim_hold, self._on_hold),
                        self.session.declare_subscriber(k.stop, self._on_stop)]
         self._thread = threading.Thread(target=self._sim_loop, name="sim-cell", daemon=True)
         self._thread.start()
@@ -247,6 +253,25 @@ class SimNode:
         except Exception:
             log.exception("ground truth failed")
             query.drop()
+
+    def _on_hold(self, query: Any) -> None:
+        key = self.keys.sim_hold
+        try:
+            name = parse_hold_request(self._payload(query))
+            assert self.cell is not None
+            with self._lock:
+                if self._refusing:
+                    raise CommandError("fault", "the node is shutting down")
+                if self._gripper_query is not None:
+                    raise CommandError("busy", "the gripper is moving; wait for the reply to its command")
+                g = self.cell.hold(name)
+            self._reply(query, key, {"grasp": g.name, "width_m": g.width_m})
+        except CommandError as exc:
+            log.info("hold refused: %s: %s", exc.code, exc.message)
+            self._reply(query, key, node_error(exc.code, exc.message))
+        except Exception as exc:
+            log.exception("hold failed")
+            self._reply(query, key, node_error("fault", f"internal error: {exc}"))
 
     def _on_stop(self, sample: Any) -> None:
         reason = f"stop on {self.keys.stop}"

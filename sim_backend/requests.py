@@ -76,3 +76,16 @@ def parse_gripper_command(payload: bytes) -> tuple[str, float | None]:
         raise CommandError("bad_request", f"gripper command field 'width_m' must be a number of metres >= 0 or null, "
                                           f"got {w!r}")
     return cmd, None if w is None else float(w)
+
+
+def parse_hold_request(payload: bytes) -> str:
+    """The grasp name of a ``{prefix}/sim/hold`` query (``{"grasp": NAME}``)."""
+    _check_size(payload, "hold request")
+    try:
+        d: Any = loads(payload)
+    except PayloadError as exc:
+        raise CommandError("bad_request", f"hold request: {exc}") from exc
+    if not isinstance(d, dict) or set(d) != {"grasp"} or not isinstance(d["grasp"], str) or not d["grasp"]:
+        raise CommandError("bad_request", 'a hold request must be {"grasp": NAME} with a grasp of the object, got '
+                                          f"{str(d)[:80]}")
+    return d["grasp"]

@@ -124,7 +124,8 @@ def test_ready_and_zero_configurations_are_free(scene):
             assert scene.check(q, mode) == []
     rows = scene.clearances(VIPER_S850_READY_Q, "carry")
     assert rows[0]["distance_m"] > rows[0]["clearance_m"] and rows == sorted(rows, key=lambda r: r["distance_m"])
-    assert {r["category"] for r in rows} == {"self", "robot-table", "robot-area", "held-robot", "held-table", "held-area"}
+    assert {r["category"] for r in rows} == {"self", "robot-table", "robot-area", "finger-table", "finger-area",
+                                             "held-robot", "held-table", "held-area"}
 
 
 def test_gripper_inside_a_rack_wire_is_a_collision(scene, ik):

@@ -294,12 +294,16 @@ def test_the_daemons_planner_interface(robot):
     assert isinstance(make_planner(PLANNER_NAME, None), ViperPlanner)
     assert isinstance(make_planner("placebot.motion.planning.service_planner:make_viper_planner", None), ViperPlanner)
     mug, flat = get_shape("mug", "object"), get_shape("flat", "area")
-    motion = ViperPlanner(robot).plan(VIPER_S850_READY_Q, mug, flat, T_BASE_FLAT, UPRIGHT)
+    motion = ViperPlanner(robot).plan(VIPER_S850_READY_Q, mug, flat, T_BASE_FLAT, UPRIGHT, (mug.grasp,))
     assert [s.name for s in motion.steps] == ["approach", "descent", "release", "retreat"]
+    assert motion.grasp == "rim" and motion.summary["grasp"] == "rim" and motion.summary["attempts"] >= 1
     approach, release = motion.steps[0], motion.steps[2]
     assert isinstance(approach, TrajectoryStep) and isinstance(approach.trajectory, JointTrajectory)
     assert approach.trajectory.joint_names == robot.joint_names
     assert np.allclose(approach.trajectory.position_rad[0], VIPER_S850_READY_Q)
     assert isinstance(release, GripperStep) and release.action == "open" and release.width_m > mug.grasp.width_m
     with pytest.raises(PlanningError, match=r"^descent: unreachable: "):
-        ViperPlanner(robot).plan(VIPER_S850_READY_Q, mug, flat, make_pose(t=[1.7, 0.0, 0.03]), UPRIGHT)
+        ViperPlanner(robot).plan(VIPER_S850_READY_Q, mug, flat, make_pose(t=[1.7, 0.0, 0.03]), UPRIGHT, (mug.grasp,))
+    with pytest.raises(PlanningError, match=r"^descent: unreachable: none of the 15 grasp\(s\) of 'mug' puts the tool "
+                                            r"within reach of the placement$"):
+        ViperPlanner(robot).plan(VIPER_S850_READY_Q, mug, flat, make_pose(t=[1.7, 0.0, 0.03]), UPRIGHT, mug.grasps)

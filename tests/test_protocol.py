@@ -72,7 +72,7 @@ def test_unparsable_requests(payload, code, message):
 
 @pytest.mark.parametrize("fields,code,message", [
     ({"objekt": "plate"}, "bad_request",
-     "unknown field\\(s\\) 'objekt'; accepted fields: 'request_id', 'object', 'area', 'top_k', 'verify', 'execute', 'T_base_area'"),
+     "unknown field\\(s\\) 'objekt'; accepted fields: 'request_id', 'object', 'area', 'top_k', 'verify', 'execute', 'plan', 'grasp', 'T_base_area'"),
     ({"object": None}, "bad_request", "object must be a string, got null"),
     ({"area": ["flat"]}, "bad_request", "area must be a string, got an array"),
     ({"object": "teapot"}, "unknown_object",
@@ -213,7 +213,7 @@ def test_the_document_names_every_key_and_error_code():
         assert f"| `{code}` |" in text, code
     sk, ak = ServiceKeys("{prefix}"), ArmKeys("{prefix}", "{node}")
     for key in (sk.place, sk.status, sk.stop, sk.alive, ak.joint_state, ak.trajectory, ak.trajectory_status, ak.stop,
-                ak.gripper_command, ak.gripper_state, ak.alive, ak.sim_ground_truth):
+                ak.gripper_command, ak.gripper_state, ak.alive, ak.sim_ground_truth, ak.sim_hold):
         assert f"`{key}`" in text, key
 
 

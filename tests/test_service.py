@@ -235,7 +235,75 @@ def test_execute_needs_an_arm_and_a_planner(pipeline):
     with pytest.raises(RequestError, match='no arm is configured \\(arm.driver = "none"\\)') as e:
         pipeline.admit(req)
     assert e.value.code == "no_arm" and e.value.request_id == "e"
-    pipeline.admit(dataclasses.replace(req, execute=False))  # ranking and verification need neither
+    pipeline.admit(dataclasses.replace(req, execute=False, plan=False))  # ranking and verification need neither
+    with pytest.raises(RequestError, match=r'^plan was asked but no motion planner is configured \(planning.planner = '
+                                           r'"none"\)$') as e:
+        pipeline.admit(dataclasses.replace(req, execute=False))  # plan only: a planner, no arm
+    assert e.value.code == "planning_unavailable"
+
+
+@pytest.fixture(scope="module")
+def planning_pipeline(model):
+    """A pipeline with the Viper s850 planner and no arm: plan-only requests plan from
+    planning.start_joints_deg."""
+    return PlacePipeline(DaemonConfig(), PairCache(model, 0, 8), planner=make_planner("viper-s850", None))
+
+
+def _serve(pipeline, **fields):
+    import json
+
+    req = parse_place_request(json.dumps({"request_id": "p", **fields}).encode(), pipeline.limits)
+    pipeline.admit(req)
+    return pipeline.run(req, time.perf_counter())
+
+
+def test_plan_only_with_any_grasp_chooses_one_the_own_grasp_cannot(planning_pipeline):
+    import jsonschema
+
+    from placebot.service.schemas import PLACE_REPLY_SCHEMA
+
+    # a plate lying on the flat area: its own grasp (the rim from the side) brings the gripper's
+    # body into the table or out of reach; a rim grasp tilted over the plate can
+    with pytest.raises(RequestError, match=r"^no placement could be planned \(5 tried\): rank ") as e:
+        _serve(planning_pipeline, object="plate", area="flat", top_k=10, plan=True)
+    assert e.value.code == "planning_failed"
+    reply = _serve(planning_pipeline, object="plate", area="flat", top_k=10, plan=True, grasp="any")
+    jsonschema.validate(reply, PLACE_REPLY_SCHEMA)
+    plan = reply["plan"]
+    assert reply["outcome"] == "planned" and reply["execution"] is None and reply["chosen"] is not None
+    assert plan["grasp"].startswith("rim-az") and plan["grasp"] == plan["summary"]["grasp"]
+    assert plan["q_start_from"] == "start_joints_deg" and np.allclose(np.degrees(plan["q_start_rad"]),
+                                                                       [0, -90, 180, 0, 90, 0])
+    assert reply["chosen"]["verify"]["stable"] and reply["chosen"]["verify"]["preferred"]
+    assert reply["timings_s"]["plan_s"] > 0 and reply["timings_s"]["to_first_trajectory_s"] is None
+    # the grasp it chose, named, plans the same placement
+    again = _serve(planning_pipeline, object="plate", area="flat", top_k=10, plan=True, grasp=plan["grasp"])
+    assert again["plan"]["grasp"] == plan["grasp"] and again["chosen"]["candidate"] == reply["chosen"]["candidate"]
+
+
+def test_grasp_field_errors(planning_pipeline):
+    limits = planning_pipeline.limits
+    assert limits.grasps["plate"][0] == "rim" and "rim-az090" in limits.grasps["plate"]
+    cases = [
+        ({"grasp": "handle"}, "unknown_grasp", "object 'plate' has no grasp 'handle'; valid: 'any' (plan only), 'rim', "
+                                               "'rim-az000-t+30', "),
+        ({"grasp": 3}, "bad_request", "grasp must be a grasp's name or 'any', got an integer '3'"),
+        ({"grasp": "any", "execute": True}, "bad_request", "grasp 'any' cannot be executed: the daemon places the "
+                                                           "object in the grasp it is held in and cannot regrasp"),
+        ({"grasp": "any"}, "bad_request", "grasp 'any' asks the planner to choose: send it with \"plan\": true"),
+        ({"plan": False, "execute": True}, "bad_request", "plan false with execute true: an executed placement is "
+                                                          "always planned"),
+        ({"plan": "yes"}, "bad_request", "plan must be true or false, got a string 'yes'"),
+    ]
+    import json
+
+    for fields, code, start in cases:
+        with pytest.raises(RequestError) as e:
+            parse_place_request(json.dumps({"request_id": "g", "object": "plate", "area": "flat", **fields}).encode(),
+                                limits)
+        assert e.value.code == code and e.value.request_id == "g" and e.value.message.startswith(start), e.value.message
+    r = parse_place_request(b'{"object": "plate", "area": "flat", "execute": true, "grasp": "rim-az090"}', limits)
+    assert r.plan and r.grasp == "rim-az090" and r.to_json()["grasp"] == "rim-az090"
 
 
 def test_planners():

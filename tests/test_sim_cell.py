@@ -270,6 +270,59 @@ def test_the_hand_grips_the_placed_object_again(cell, ik):
     assert (cell.T_base_object()[2, 3] - T_BASE_FLAT[2, 3]) == pytest.approx(0.101, abs=0.003)
 
 
+def _tcp_object(cell: SimCell) -> np.ndarray:
+    return np.linalg.inv(cell.T_base_tcp()) @ cell.T_base_object()
+
+
+def test_the_cell_holds_the_object_in_the_configured_grasp_and_hands_it_over():
+    c = make_cell(grasp="rim-az090-t+30")
+    try:
+        g = c.obj.grasp_named("rim-az090-t+30")
+        assert c.held_grasp is g and c.gripper_state().width_m == pytest.approx(g.width_m)
+        assert np.allclose(_tcp_object(c), np.linalg.inv(g.T_object_tcp), atol=1e-6)
+        c.run(0.5)  # held firmly: it stays at the grasp
+        assert np.allclose(_tcp_object(c), np.linalg.inv(g.T_object_tcp), atol=2e-3)
+        assert c.ground_truth()["gripper"] == {"width_m": c.gripper.width_m, "holding": True, "grasp": g.name}
+        c.command_gripper("open", None)  # let it fall, then hand it over in its own grasp
+        c.run(1.0)
+        assert not c.gripper_state().holding and c.ground_truth()["gripper"]["grasp"] is None
+        own = c.hold("rim")
+        assert own is c.obj.grasp and c.held_grasp is own and c.outcome.state == "held"
+        c.run(0.5)
+        assert c.gripper_state().holding and np.allclose(_tcp_object(c), np.linalg.inv(own.T_object_tcp), atol=2e-3)
+        with pytest.raises(CommandError, match=r"^object 'mug' has no grasp 'stem'; valid: rim, rim-az000-t"):
+            c.hold("stem")
+        c.start_trajectory("move", ruckig(c.q, c.q + np.radians([10, 0, 0, 0, 0, 0])))
+        with pytest.raises(CommandError, match=r"^the arm or the gripper is moving; hand the object over when it "
+                                               r"is still$") as e:
+            c.hold("rim")
+        assert e.value.code == "busy"
+    finally:
+        c.close()
+
+
+def test_closing_grips_the_object_at_whichever_grasp_it_lies_in(cell, ik):
+    """Put down in its own grasp, picked up again in another: the grasp is the one it lies in."""
+    T_tcp = cell.T_base_area @ make_pose(rot_z(np.pi / 2), [0.0, 0.0, 0.001]) @ cell.obj.grasp.T_object_tcp
+    cell.start_trajectory("down", ruckig(cell.q, ik.solve(T_tcp, cell.q)))
+    run_to_end(cell)
+    cell.command_gripper("open", None)
+    cell.run(1.5)
+    assert cell.outcome.state == "settled" and cell.outcome.stable
+    g = cell.obj.grasp_named("rim-az090")
+    T_new = cell.T_base_object() @ g.T_object_tcp
+    up, above = T_tcp.copy(), T_new.copy()
+    up[2, 3] += 0.08
+    above[2, 3] += 0.08
+    for T in (up, above, T_new):
+        cell.start_trajectory("move", ruckig(cell.q, ik.solve(T, cell.q)))
+        assert run_to_end(cell)[-1].state == "done"
+    cell.command_gripper("close", None)
+    cell.run(1.0)
+    assert cell.gripper_state().holding and cell.held_grasp is g
+    assert cell.gripper.width_m == pytest.approx(g.width_m) and cell.ground_truth()["gripper"]["grasp"] == g.name
+
+
 def test_a_release_in_mid_air_is_unstable_and_deterministic():
     rest = []
     for _ in range(2):
@@ -331,6 +384,9 @@ def test_config_defaults_and_errors(tmp_path):
         SimConfig(joint_state_rate_hz=50)
     with pytest.raises(SimConfigError, match=r"SimConfig.object 'teapot' is unknown; valid: 'plate', 'mug'"):
         SimConfig(object="teapot")
+    with pytest.raises(SimConfigError, match=r"^SimConfig.grasp 'stem' is not a grasp of 'mug'; valid: 'rim', "):
+        SimConfig(object="mug", grasp="stem")
+    assert SimConfig(object="mug", grasp="rim-az090").grasp == "rim-az090"
     with pytest.raises(SimConfigError, match=r"SimConfig.realtime_factor must be a finite number >= 0, got -1"):
         SimConfig(realtime_factor=-1)
     with pytest.raises(SimConfigError, match=r"SimConfig.initial_joints_deg must be a list of 6 numbers, got \(0, 0\)"):

@@ -401,13 +401,14 @@ def test_gripper_commands_and_the_released_object(node):
     states = Collector(sess, keys.gripper_state)
     gripper = ZenohGripper(sess, prefix=keys.prefix, node=keys.node)
     try:
+        w = get_shape("mug", "object").grasp.width_m
         st = gripper.close()  # it holds the mug already: the plates are on it
-        assert st.holding and st.width_m == pytest.approx(0.014) and not st.moving
+        assert st.holding and st.width_m == pytest.approx(w) and not st.moving
         t0 = time.monotonic()
         st = gripper.open()
         took = time.monotonic() - t0
         assert not st.holding and st.width_m == pytest.approx(0.05) and not st.moving
-        assert took == pytest.approx((0.05 - 0.014) / 0.05, abs=0.25)  # 5 cm/s in real time
+        assert took == pytest.approx((0.05 - w) / 0.05, abs=0.25)  # 5 cm/s in real time
         truth = ask(sess, keys.sim_ground_truth, b"")
         assert truth["outcome"]["state"] in ("settling", "settled") and truth["gripper"]["holding"] is False
         assert truth["outcome"]["T_base_object_released"] is not None
@@ -419,6 +420,21 @@ def test_gripper_commands_and_the_released_object(node):
         t = np.array([rx for rx, _ in items])
         assert np.sum(t >= t[-1] - 1.0) >= 10
         assert gripper.state().width_m == 0.0
+        # an operator hands the mug over again, in another of its grasps
+        reply = ask(sess, keys.sim_hold, b'{"grasp": "rim-az090"}')
+        jsonschema.validate(reply, ARM_SCHEMAS["hold_reply"])
+        g = get_shape("mug", "object").grasp_named("rim-az090")
+        assert reply == {"grasp": "rim-az090", "width_m": g.width_m}
+        truth = ask(sess, keys.sim_ground_truth, b"")
+        assert truth["gripper"] == {"width_m": g.width_m, "holding": True, "grasp": "rim-az090"}
+        assert truth["outcome"]["state"] == "held"
+        assert gripper.state().holding and gripper.state().width_m == pytest.approx(g.width_m)
+        for payload, code, start in ((b'{"grasp": "handle"}', "bad_request", "object 'mug' has no grasp 'handle'; valid: "),
+                                     (b'{"grip": "rim"}', "bad_request", 'a hold request must be {"grasp": NAME}'),
+                                     (b"nope", "bad_request", "hold request: ")):
+            err = ask(sess, keys.sim_hold, payload)["error"]
+            assert err["code"] == code and err["message"].startswith(start), err
+            jsonschema.validate({"error": err}, ARM_SCHEMAS["hold_reply"])
     finally:
         gripper.close_connection()
         states.close()

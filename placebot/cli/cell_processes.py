@@ -116,3 +116,34 @@ def ask_place(session: Any, prefix: str, request: dict, timeout_s: float, daemon
         tail = f":\n{daemon.tail()}" if daemon is not None else ""
         raise CellProcessError(f"no reply from the daemon to {request} within {timeout_s:.0f} s{tail}")
     return loads(replies[0].ok.payload.to_bytes())
+
+
+def hand_over(session: Any, prefix: str, grasp: str, timeout_s: float = 5.0) -> dict:
+    """Ask the simulated cell to put the object in the gripper at ``grasp`` (``{prefix}/sim/hold``);
+    its reply (``{"grasp", "width_m"}``); :class:`CellProcessError` for an error or no reply."""
+    from placebot.service.json_payload import dumps, loads
+
+    replies = list(session.get(f"{prefix}/sim/hold", payload=dumps({"grasp": grasp}), timeout=timeout_s))
+    if len(replies) != 1 or replies[0].ok is None:
+        raise CellProcessError(f"no reply from the cell to the hand-over in grasp {grasp!r} within {timeout_s:.0f} s")
+    reply = loads(replies[0].ok.payload.to_bytes())
+    if "error" in reply:
+        raise CellProcessError(f"the cell refused the hand-over in grasp {grasp!r}: {reply['error']['code']}: "
+                               f"{reply['error']['message']}")
+    return reply
+
+
+def place_handing_over(session: Any, prefix: str, request: dict, timeout_s: float,
+                       daemon: PlacebotProcess | None = None) -> tuple[dict | None, dict]:
+    """Place with the grasp the daemon chooses: a plan-only request (``"grasp": "any"``), the
+    object handed over into the cell's gripper in the grasp it names (``{prefix}/sim/hold``),
+    then ``request`` with that grasp. (the plan-only reply, the executing reply); when the plan
+    fails its error reply is both (nothing moved, nothing was handed over)."""
+    plan_req = request | {"request_id": f"{request.get('request_id', 'place')}-plan", "execute": False, "plan": True,
+                          "grasp": "any"}
+    planned = ask_place(session, prefix, plan_req, timeout_s, daemon)
+    if "error" in planned:
+        return planned, planned
+    grasp = planned["plan"]["grasp"]
+    hand_over(session, prefix, grasp)
+    return planned, ask_place(session, prefix, request | {"grasp": grasp}, timeout_s, daemon)

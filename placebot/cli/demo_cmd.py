@@ -1,8 +1,10 @@
 """``placebot demo``: the main job on the simulated cell, end to end.
 
 It starts the daemon (``placebot serve``) and, for each placement, the simulated cell
-(``placebot sim``) as separate processes on loopback Zenoh; asks the daemon to place the
-object (rank, verify, plan, execute); reads the cell's ground truth to judge the outcome;
+(``placebot sim``) as separate processes on loopback Zenoh; asks the daemon how it would place
+the object and in which grasp (a plan-only request, ``"grasp": "any"``), hands the object over
+into the cell's gripper in that grasp (``{prefix}/sim/hold``, as an operator would), asks the
+daemon to place it (rank, verify, plan, execute); reads the cell's ground truth to judge the outcome;
 saves a picture of the final scene; shuts everything down with SIGTERM and checks that each
 process exits 0. Exit code 0 when every placement was carried out and judged stable and
 preferred, 1 when one was not, 2 on a setup error.
@@ -22,13 +24,15 @@ from placebot.cli.base import Command
 from placebot.cli.cell_processes import (
     CellProcessError,
     PlacebotProcess,
+    ask_place,
     free_port,
     ground_truth,
+    place_handing_over,
     wait_token,
 )
 from placebot.io.atomic import check_writable_dir, write_json_atomic, write_text_atomic
 
-DEFAULT_PLACEMENTS = ("martini:stemware-holder", "plate:rack-1")
+DEFAULT_PLACEMENTS = ("martini:stemware-holder", "plate:rack-1", "plate:flat")
 
 
 def _config_text(port: int, prefix: str, realtime_factor: float, obj: str, area: str, preload: list[str]) -> str:
@@ -50,11 +54,13 @@ class DemoCommand(Command):
         parser.add_argument("--realtime-factor", type=float, default=0.0,
                             help="the cell's sim seconds per wall second (default 0: as fast as possible)")
         parser.add_argument("--timeout", type=float, default=120.0, help="seconds per placement (default 120)")
+        parser.add_argument("--grasps", choices=("choose", "own"), default="choose",
+                            help="choose: the daemon picks the grasp and the object is handed over in it (default); "
+                                 "own: the object stays in its own grasp")
 
     def run(self, args: argparse.Namespace) -> int:
         from placebot.dataset.pairs import parse_pairs
         from placebot.service.config import ZenohSettings
-        from placebot.service.json_payload import dumps, loads
         from placebot.service.zenoh_session import open_session
 
         out = check_writable_dir(args.out)
@@ -85,10 +91,10 @@ class DemoCommand(Command):
                     time.sleep(0.5)  # the daemon sees the node's token and first joint states
                     t0 = time.perf_counter()
                     req = {"request_id": f"demo-{stem}", "object": pair.object, "area": pair.area, "execute": True}
-                    replies = list(session.get(f"{prefix}/place", payload=dumps(req), timeout=args.timeout))
-                    if len(replies) != 1 or replies[0].ok is None:
-                        raise CellProcessError(f"no reply from the daemon to {req}:\n{daemon.tail()}")
-                    reply = loads(replies[0].ok.payload.to_bytes())
+                    if args.grasps == "choose":
+                        _, reply = place_handing_over(session, prefix, req, args.timeout, daemon)
+                    else:
+                        reply = ask_place(session, prefix, req, args.timeout, daemon)
                     wall = time.perf_counter() - t0
                     truth = ground_truth(session, prefix, 30.0) if "error" not in reply else {}
                 finally:
@@ -119,12 +125,14 @@ class DemoCommand(Command):
         o = truth.get("outcome", {})
         stable, preferred = bool(o.get("stable")), bool(o.get("preferred"))
         pos = np.round(np.asarray(ch["T_base_object"])[:3, 3], 3).tolist()
+        grasp = (reply.get("execution") or {}).get("grasp")
         print(f"{pair}: {reply['outcome']} rank {ch['rank']} of {len(reply['candidates'])} (score {ch['score']:+.3f}) "
-              f"at {pos} m; in the cell it came to rest {'stable' if stable else 'NOT stable'}"
+              f"at {pos} m, held in grasp {grasp}; in the cell it came to rest {'stable' if stable else 'NOT stable'}"
               f"{' and preferred' if preferred else ', not preferred'} (moved {100 * o.get('moved_m', float('nan')):.1f} cm, "
               f"turned {o.get('turned_deg', float('nan')):.0f} deg)")
         print(f"  timings: rank {1e3 * (t['rank_s'] or 0):.0f} ms, verify {1e3 * (t['verify_s'] or 0):.0f} ms, "
               f"plan {1e3 * (t['plan_s'] or 0):.0f} ms, to first trajectory {1e3 * (t['to_first_trajectory_s'] or 0):.0f} ms, "
               f"execution {t['execute_s'] or 0:.1f} s; the request took {wall_s:.1f} s; picture {png}")
         return {"pair": pair, "ok": stable and preferred and reply["outcome"] == "placed", "rank": ch["rank"],
+                "grasp": grasp,
                 "stable": stable, "preferred": preferred, "timings_s": t, "picture": str(png)}

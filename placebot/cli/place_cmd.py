@@ -27,6 +27,11 @@ class PlaceCommand(Command):
                             help="verify in simulation (the daemon's default)")
         parser.add_argument("--no-verify", dest="verify", action="store_false", help="rank only")
         parser.add_argument("--execute", action="store_true", help="plan and carry out the placement on the arm")
+        parser.add_argument("--plan", action="store_true",
+                            help="plan the place motion without executing it (the reply has the plan)")
+        parser.add_argument("--grasp", default=None, metavar="NAME|any",
+                            help="the grasp the object is held in (default: its own; 'placebot shapes grasps OBJECT' "
+                                 "lists them); 'any' with --plan: the planner chooses, and says which")
         parser.add_argument("--request-id", default=None, help="request id (default: the daemon makes one)")
         parser.add_argument("--connect", action="append", default=None, metavar="ENDPOINT",
                             help="the daemon's endpoint (default: from --config, else tcp/127.0.0.1:7447)")
@@ -43,6 +48,10 @@ class PlaceCommand(Command):
             request["top_k"] = args.top_k
         if args.verify is not None:
             request["verify"] = args.verify
+        if args.plan:
+            request["plan"] = True
+        if args.grasp is not None:
+            request["grasp"] = args.grasp
         timeout = args.timeout if args.timeout is not None else config.client.timeout_s
         session = open_session(client_settings(config, args.connect))
         try:
@@ -78,5 +87,11 @@ def _print_reply(reply: dict) -> None:
     else:
         p = np.round(np.asarray(ch["T_base_object"])[:3, 3], 3).tolist()
         print(f"outcome: {reply['outcome']}: rank {ch['rank']} (score {ch['score']:+.3f}), object at {p} m in the base frame")
+    plan = reply.get("plan")
+    if plan is not None:
+        sm = plan["summary"]
+        extra = f", {sm['duration_s']:.2f} s of motion" if "duration_s" in sm else ""
+        print(f"plan: holding the object in grasp {plan['grasp']}{extra}, from the joints of "
+              f"{'the arm' if plan['q_start_from'] == 'arm' else 'planning.start_joints_deg'}")
     tm = {k: v for k, v in reply["timings_s"].items() if v is not None}
     print("timings: " + ", ".join(f"{k[:-2]} {1000 * v:.1f} ms" for k, v in tm.items()))

@@ -1,4 +1,4 @@
-"""``placebot shapes list|export``."""
+"""``placebot shapes list|grasps|export``."""
 
 from __future__ import annotations
 
@@ -15,12 +15,15 @@ from placebot.shapes.registry import families, get_shape
 
 class ShapesCommand(Command):
     name = "shapes"
-    help = "list or export the shape database"
+    help = "list the shape database, an object's grasps, or export shapes"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        sub = parser.add_subparsers(dest="shapes_cmd", required=True, metavar="{list,export}")
+        sub = parser.add_subparsers(dest="shapes_cmd", required=True, metavar="{list,grasps,export}")
         ls = sub.add_parser("list", help="the objects and placing areas with their parameters")
         ls.add_argument("--json", action="store_true", help="print JSON")
+        gr = sub.add_parser("grasps", help="an object's grasps: name, opening, approach and closing directions")
+        gr.add_argument("name", help="an object name (see 'placebot shapes list')")
+        gr.add_argument("--json", action="store_true", help="print JSON (with every T_object_tcp)")
         ex = sub.add_parser("export", help="write NAME.obj, NAME_part_KK.obj and NAME.json")
         ex.add_argument("name", help="a shape name (see 'placebot shapes list'), 'all', or a mesh file")
         ex.add_argument("--out", required=True, help="output folder")
@@ -38,6 +41,18 @@ class ShapesCommand(Command):
                 for r in rows:
                     params = ", ".join(f"{k}={v}" for k, v in r["params"].items())
                     print(f"{r['name']:<16} {r['kind']:<7} {r['description']}\n{'':<25}{params}")
+            return 0
+        if args.shapes_cmd == "grasps":
+            obj = get_shape(args.name, "object")
+            if args.json:
+                print(json.dumps([g.to_json() for g in obj.grasps], indent=2))
+                return 0
+            print(f"{len(obj.grasps)} grasps of {obj.name} (the first is its own; the tool's approach and closing "
+                  "directions in the object's frame):")
+            for g in obj.grasps:
+                T = g.T_object_tcp
+                print(f"  {g.name:<18} opening {g.width_m * 1e3:5.1f} mm  at {(T[:3, 3].round(4) + 0.0).tolist()}  approach "
+                      f"{(T[:3, 2].round(3) + 0.0).tolist()}  closing {(T[:3, 1].round(3) + 0.0).tolist()}")
             return 0
         shapes = [get_shape(n) for n in families()] if args.name == "all" else [get_shape(args.name, args.kind)]
         for shape in shapes:

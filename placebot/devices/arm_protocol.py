@@ -15,7 +15,9 @@ An arm node (the simulated cell, or the Viper s850 driver) serves, under ``{pref
 - ``gripper/state`` (it publishes, >= 10 Hz): :data:`GRIPPER_STATE_SCHEMA`
 - ``alive``: its liveliness token, declared once it is ready and held while it can move
 
-and the simulated cell also serves ``{prefix}/sim/ground_truth`` (:data:`GROUND_TRUTH_SCHEMA`).
+and the simulated cell also serves ``{prefix}/sim/ground_truth`` (:data:`GROUND_TRUTH_SCHEMA`)
+and ``{prefix}/sim/hold`` (:data:`HOLD_REQUEST_SCHEMA`: an operator hands the object over in
+a grasp).
 Encoders and decoders here are shared by the client (:mod:`placebot.devices.zenoh_arm`) and
 the node side.
 """
@@ -87,6 +89,10 @@ class ArmKeys:
     @property
     def sim_ground_truth(self) -> str:
         return f"{self.prefix}/sim/ground_truth"
+
+    @property
+    def sim_hold(self) -> str:
+        return f"{self.prefix}/sim/hold"
 
 
 # --- JSON Schemas (draft 2020-12) --------------------------------------------------------
@@ -177,12 +183,27 @@ GROUND_TRUTH_SCHEMA: dict[str, Any] = {
     "properties": {"stamp_s": _NUM, "T_base_object": POSE_SCHEMA, "T_base_area": POSE_SCHEMA,
                    "object": {"type": "string"}, "area": {"type": "string"}},
 }
+HOLD_REQUEST_SCHEMA: dict[str, Any] = {
+    "title": "hand the object over in a grasp (sim only)", "type": "object", "additionalProperties": False,
+    "required": ["grasp"],
+    "properties": {"grasp": {"type": "string", "minLength": 1,
+                             "description": "one of the object's grasps (placebot shapes grasps OBJECT)"}},
+}
+HOLD_REPLY_SCHEMA: dict[str, Any] = {
+    "title": "hand-over reply (sim only)", "type": "object", "additionalProperties": False,
+    "oneOf": [{"required": ["grasp", "width_m"]}, {"required": ["error"]}],
+    "properties": {"grasp": {"type": "string"}, "width_m": {**_NUM, "description": "the gripper's opening [m]"},
+                   "error": {"type": "object", "additionalProperties": False, "required": ["code", "message"],
+                             "properties": {"code": {"enum": ["bad_request", "busy", "fault"]},
+                                            "message": {"type": "string"}}}},
+}
 
 ARM_SCHEMAS: dict[str, dict[str, Any]] = {
     "joint_state": JOINT_STATE_SCHEMA, "trajectory_request": TRAJECTORY_REQUEST_SCHEMA,
     "trajectory_reply": TRAJECTORY_REPLY_SCHEMA, "trajectory_status": TRAJECTORY_STATUS_SCHEMA,
     "stop": STOP_SCHEMA, "gripper_command": GRIPPER_COMMAND_SCHEMA, "gripper_reply": GRIPPER_REPLY_SCHEMA,
     "gripper_state": GRIPPER_STATE_SCHEMA, "ground_truth": GROUND_TRUTH_SCHEMA,
+    "hold_request": HOLD_REQUEST_SCHEMA, "hold_reply": HOLD_REPLY_SCHEMA,
 }
 
 

@@ -15,10 +15,16 @@ the report are the pure modules next to this one):
    study pairs, t)``: the area shifted by up to ±2 cm in x and y and turned by up to ±10°
    about its z, the arm's initial joints offset by up to ±5° each from the ready pose. The
    cell (``placebot sim``) is started with a per-trial TOML holding that area pose
-   (``[areas.NAME] T_base_area``) and ``[sim] initial_joints_deg``; the request
-   ``{object, area, top_k: 10, execute: true, T_base_area}`` goes to the daemon, which ranks,
-   verifies (PyBullet), plans from the arm's joints and executes; the cell's ground truth is
-   read once the released object settled; the cell is stopped (SIGTERM, exit 0 checked).
+   (``[areas.NAME] T_base_area``) and ``[sim] initial_joints_deg``. The grasp (``grasps``):
+   with ``choose`` (the default, the paper's "kinematically feasible grasping points are
+   pre-calculated"), a plan-only request ``{object, area, top_k: 10, plan: true, execute:
+   false, grasp: "any", T_base_area}`` asks the daemon which placement and grasp it can carry
+   out from the arm's joints, the object is handed over into the gripper in that grasp
+   (``{prefix}/sim/hold``, what an operator does at a real cell), and the request
+   ``{..., execute: true, grasp: NAME}`` places it; with ``own`` the object stays in its own
+   grasp and only the executing request is sent. The daemon ranks, verifies (PyBullet), plans
+   from the arm's joints and executes; the cell's ground truth is read once the released
+   object settled; the cell is stopped (SIGTERM, exit 0 checked).
    Its final scene is saved as ``OUT/pictures/<model>__<pair>.png`` for trial 0.
 4. **Attempts**: an attempt succeeds when the placement was carried out and judged stable
    and preferred by the cell. A failed attempt is followed by the next-ranked eligible
@@ -53,6 +59,7 @@ from placebot.cli.cell_processes import (
     ask_place,
     free_port,
     ground_truth,
+    place_handing_over,
     wait_token,
 )
 from placebot.dataset.pairs import STUDY_PAIRS, Pair, parse_pairs
@@ -77,6 +84,9 @@ log = logging.getLogger(__name__)
 EXCLUDE_FIELD = "exclude_candidates"
 """The place-request field a retry needs: candidate indices the daemon must not choose."""
 
+GRASP_MODES: tuple[str, ...] = ("choose", "own")
+"""``choose``: the daemon chooses the grasp (plan-only request, hand-over, then execution);
+``own``: the object is held in its own grasp throughout."""
 READY_JOINTS_DEG: tuple[float, ...] = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
 """The ready pose [deg] (``sim_backend.config.READY_JOINTS_DEG``)."""
 
@@ -94,7 +104,8 @@ class RobotExperimentConfig:
     default), ``trials`` per pair and model, ``models`` (``seso``, ``neno``), the run
     ``seed``, the cell's ``realtime_factor`` (0: as fast as possible), ``top_k`` per request,
     ``max_attempts`` per trial, the perturbation ``bounds``, ``request_timeout_s`` [s] per
-    request and ``settle_timeout_s`` [s] to wait for the cell's judgement."""
+    request, ``settle_timeout_s`` [s] to wait for the cell's judgement, and ``grasps`` (one of
+    :data:`GRASP_MODES`)."""
 
     pairs: tuple[str, ...] = TABLE_V_PAIRS
     trials: int = 5
@@ -106,6 +117,7 @@ class RobotExperimentConfig:
     bounds: PerturbationBounds = field(default_factory=PerturbationBounds)
     request_timeout_s: float = 180.0
     settle_timeout_s: float = 30.0
+    grasps: str = "choose"
 
     def __post_init__(self) -> None:
         if not isinstance(self.pairs, tuple) or not self.pairs:
@@ -119,6 +131,9 @@ class RobotExperimentConfig:
                                   f"got {self.models!r}")
         if len(set(self.models)) != len(self.models):
             raise ExperimentError(f"RobotExperimentConfig.models has repeated kinds: {list(self.models)!r}")
+        if self.grasps not in GRASP_MODES:
+            raise ExperimentError(f"RobotExperimentConfig.grasps {self.grasps!r} is unknown; valid: "
+                                  f"{choices(GRASP_MODES)}")
         check_int(self, "trials", 1, ExperimentError, maximum=1000)
         check_int(self, "seed", 0, ExperimentError, maximum=2**32 - 1)
         check_int(self, "top_k", 1, ExperimentError, maximum=20)
@@ -161,12 +176,14 @@ def reply_summary(reply: dict) -> dict[str, Any]:
     return {"outcome": reply.get("outcome"), "ranking": reply.get("ranking"),
             "chosen": {k: ch.get(k) for k in ("rank", "candidate", "score", "verify", "T_area_object", "T_base_object")},
             "top_k": len(reply.get("candidates", [])), "verified_in_top_k": len(verified),
-            "plan_attempts": (reply.get("execution") or {}).get("plan_attempts"), "timings_s": reply.get("timings_s")}
+            "plan_attempts": (reply.get("execution") or {}).get("plan_attempts"),
+            "grasp": (reply.get("execution") or reply.get("plan") or {}).get("grasp"), "timings_s": reply.get("timings_s")}
 
 
-def attempt_record(number: int, reply: dict, truth: dict) -> dict[str, Any]:
-    """One attempt: ``placed``, the cell's ``stable`` and ``preferred``, the chosen ``rank``
-    and ``candidate``, ``success``, the reply summary and the ground truth."""
+def attempt_record(number: int, reply: dict, truth: dict, plan_reply: dict | None = None) -> dict[str, Any]:
+    """One attempt: ``placed``, the cell's ``stable`` and ``preferred``, the chosen ``rank``,
+    ``candidate`` and ``grasp``, ``success``, the reply summary (and the plan-only request's,
+    when the grasp was chosen) and the ground truth."""
     placed = "error" not in reply and reply.get("outcome") == "placed"
     outcome = truth.get("outcome", {}) if placed else {}
     settled = outcome.get("state") == "settled"
@@ -176,7 +193,10 @@ def attempt_record(number: int, reply: dict, truth: dict) -> dict[str, Any]:
            "preferred": outcome.get("preferred") if settled else None,
            "moved_m": outcome.get("moved_m"), "turned_deg": outcome.get("turned_deg"),
            "rank": ch.get("rank") if placed else None, "candidate": ch.get("candidate") if placed else None,
+           "grasp": (reply.get("execution") or {}).get("grasp") if placed else None,
            "reply": reply_summary(reply), "ground_truth": truth}
+    if plan_reply is not None:
+        rec["plan_reply"] = reply_summary(plan_reply)
     rec["success"] = attempt_succeeded(rec)
     return rec
 
@@ -230,12 +250,16 @@ def _run_attempt(d: _Daemon, out: Path, cfg: RobotExperimentConfig, pair: Pair, 
                                "top_k": cfg.top_k, "execute": True, "T_base_area": pert.T_base_area.tolist()}
         if exclude:
             req[EXCLUDE_FIELD] = list(exclude)
-        reply = ask_place(d.session, d.prefix, req, cfg.request_timeout_s, d.proc)
+        planned = None
+        if cfg.grasps == "choose":
+            planned, reply = place_handing_over(d.session, d.prefix, req, cfg.request_timeout_s, d.proc)
+        else:
+            reply = ask_place(d.session, d.prefix, req, cfg.request_timeout_s, d.proc)
         truth = ground_truth(d.session, d.prefix, cfg.settle_timeout_s) if "error" not in reply else {}
     except BaseException:
         sim.stop()
         raise
-    rec = attempt_record(number, reply, truth)
+    rec = attempt_record(number, reply, truth, planned)
     code = sim.stop(60.0)
     if code != 0:  # the attempt's result stands; the cell's exit is recorded, not fatal to the run
         log.warning("%s exited with code %d after its attempt:\n%s", sim.name, code, sim.tail())

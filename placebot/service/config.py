@@ -211,16 +211,23 @@ class PlanningSettings:
     """The place-motion planner: ``"none"`` (``execute`` requests get ``planning_unavailable``),
     a registered planner name, or ``"module:attribute"`` naming a :class:`Planner` factory;
     up to ``max_attempts`` verified placements are tried, best first, before
-    ``planning_failed``."""
+    ``planning_failed``. A request that plans without executing plans from the arm's joints
+    when its node is alive, else from ``start_joints_deg`` [deg] (the ready pose)."""
 
     planner: str = "viper-s850"
     max_attempts: int = 5
+    start_joints_deg: tuple[float, ...] = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
 
     def __post_init__(self) -> None:
         _check_str(self, "planner")
         if not self.planner:
             raise _err(self, "planner", '"none", a planner name or "module:attribute"', self.planner)
         check_int(self, "max_attempts", 1, ServiceConfigError, maximum=100)
+        q = self.start_joints_deg
+        if (not isinstance(q, (list, tuple)) or len(q) != 6
+                or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in q)):
+            raise _err(self, "start_joints_deg", "6 finite joint angles [deg]", q)
+        object.__setattr__(self, "start_joints_deg", tuple(float(x) for x in q))
 
 
 @dataclass(frozen=True)

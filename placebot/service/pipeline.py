@@ -1,5 +1,6 @@
 """One place request through the stages: rank, verify, plan, execute; the reply with the
-chosen placement, the verification, the outcome and the time of every stage.
+chosen placement, the verification, the plan (and the grasp it holds the object in), the
+outcome and the time of every stage.
 
 The pipeline owns no thread: the daemon's worker calls :meth:`PlacePipeline.run` for one
 request at a time, with an ``abort()`` that names the reason (``stopped``,
@@ -25,13 +26,13 @@ from placebot.service.config import DaemonConfig
 from placebot.service.errors import RequestError
 from placebot.service.pair_cache import PairCache
 from placebot.service.planner import Planner
-from placebot.service.protocol import PlaceRequest, RequestLimits
+from placebot.service.protocol import ANY_GRASP, PlaceRequest, RequestLimits
 from placebot.service.schemas import TIMING_KEYS
 from placebot.service.stages.execute import execute_stage
 from placebot.service.stages.plan import plan_stage
 from placebot.service.stages.rank import rank_stage
 from placebot.service.stages.verify import eligible, verify_stage
-from placebot.shapes.base import Shape
+from placebot.shapes.base import Grasp, Shape
 from placebot.shapes.registry import OBJECT_NAMES, get_shape
 
 log = logging.getLogger(__name__)
@@ -49,7 +50,9 @@ class PlacePipeline:
         self.stability = stability or StabilityConfig()
         self._areas: dict[str, Shape] = {}
         self.limits = RequestLimits(
-            objects=OBJECT_NAMES, areas=config.area_names, max_bytes=config.service.max_request_bytes,
+            objects=OBJECT_NAMES, areas=config.area_names,
+            grasps={name: get_shape(name, "object").grasp_names for name in OBJECT_NAMES},
+            max_bytes=config.service.max_request_bytes,
             max_top_k=config.ranking.max_top_k, default_top_k=config.ranking.default_top_k,
             default_verify=config.verify.default,
         )
@@ -62,7 +65,10 @@ class PlacePipeline:
         return self._areas[key], key
 
     def admit(self, req: PlaceRequest) -> None:
-        """Refuse at once what cannot be done: execution without an arm or a planner."""
+        """Refuse at once what cannot be done: planning without a planner, execution without an arm."""
+        if req.plan and not req.execute and self.planner is None:
+            raise RequestError("planning_unavailable", 'plan was asked but no motion planner is configured '
+                                                       '(planning.planner = "none")', req.request_id)
         if not req.execute:
             return
         if self.arm is None:
@@ -74,6 +80,29 @@ class PlacePipeline:
         if self.planner is None:
             raise RequestError("planning_unavailable", 'execute was asked but no motion planner is configured '
                                                        '(planning.planner = "none")', req.request_id)
+
+    @staticmethod
+    def grasps(obj: Shape, req: PlaceRequest) -> tuple[Grasp, ...]:
+        """The grasps the planner may hold ``obj`` in: all of them for ``"any"``, else the one named
+        (the object's own by default)."""
+        if req.grasp == ANY_GRASP:
+            return obj.grasps
+        g = obj.grasp if req.grasp is None else obj.grasp_named(req.grasp)
+        if g is None:
+            raise RequestError("unknown_grasp", f"object {obj.name!r} has no grasp to hold it in", req.request_id)
+        return (g,)
+
+    def start_joints(self, req: PlaceRequest) -> tuple[np.ndarray, str]:
+        """The joints [rad] to plan from and where they came from (``arm`` or ``start_joints_deg``):
+        the arm's for an executed request (``arm_lost`` if it is gone), else the arm's when its
+        node is alive, else the configured start."""
+        if self.arm is not None and (req.execute or self.arm.is_alive()):
+            try:
+                return self.arm.joint_state().position_rad, "arm"
+            except ArmLostError as exc:
+                if req.execute:
+                    raise RequestError("arm_lost", str(exc)) from exc
+        return np.radians(self.config.planning.start_joints_deg), "start_joints_deg"
 
     def preload(self, pair: str) -> None:
         """Score ``"object:area"`` into the cache."""
@@ -102,8 +131,8 @@ class PlacePipeline:
         finally:
             on_stage(None)
 
-    def _verify_and_plan(self, obj, area, T_base_area, ranked, q, pair: str, top_k: int, t_received: float,
-                         timings: dict[str, float | None], on_stage: Callable[[str | None], None],
+    def _verify_and_plan(self, obj, area, T_base_area, ranked, q, grasps: tuple[Grasp, ...], pair: str, top_k: int,
+                         t_received: float, timings: dict[str, float | None], on_stage: Callable[[str | None], None],
                          checkpoint: Callable[[], None]):
         """Verify ``verify.batch`` placements at a time in rank order and plan the verified ones
         of each batch, until one plans: (checks, chosen index, motion, plan attempts)."""
@@ -127,7 +156,7 @@ class PlacePipeline:
             t = time.perf_counter()
             try:
                 i, motion, n = plan_stage(self.planner, q, obj, area, T_base_area, ranked, valid,
-                                          max_attempts - attempts, checkpoint)
+                                          max_attempts - attempts, grasps, checkpoint)
                 timings["plan_s"] += time.perf_counter() - t
                 return checks, i, motion, attempts + n
             except RequestError as exc:
@@ -163,7 +192,7 @@ class PlacePipeline:
         checkpoint()
 
         checks: list[Verification | None] | None = None
-        lazy = req.execute and req.verify and self.config.verify.batch > 0
+        lazy = req.plan and req.verify and self.config.verify.batch > 0
         if req.verify and not lazy:
             on_stage("verify")
             t = time.perf_counter()
@@ -175,28 +204,30 @@ class PlacePipeline:
             timings["to_planning_s"] = time.perf_counter() - t_received
 
         chosen_i: int | None = order[0] if order else None
-        execution = None
-        if req.execute:
+        execution = plan_reply = None
+        if req.plan:
             if not lazy and not order:
                 raise RequestError("no_placement", f"none of the top {req.top_k} placements of {scored.pair} is stable "
                                                    f"and preferred in simulation; ask for a larger top_k (at most "
                                                    f"{self.limits.max_top_k})")
-            assert self.arm is not None and self.planner is not None
-            try:
-                q = self.arm.joint_state().position_rad
-            except ArmLostError as exc:
-                raise RequestError("arm_lost", str(exc)) from exc
+            assert self.planner is not None
+            grasps = self.grasps(obj, req)
+            q, q_from = self.start_joints(req)
             if lazy:
-                checks, chosen_i, motion, attempts = self._verify_and_plan(obj, area, T_base_area, ranked, q, scored.pair,
-                                                                           req.top_k, t_received, timings, on_stage,
-                                                                           checkpoint)
+                checks, chosen_i, motion, attempts = self._verify_and_plan(obj, area, T_base_area, ranked, q, grasps,
+                                                                           scored.pair, req.top_k, t_received, timings,
+                                                                           on_stage, checkpoint)
             else:
                 on_stage("plan")
                 t = time.perf_counter()
                 chosen_i, motion, attempts = plan_stage(self.planner, q, obj, area, T_base_area, ranked, order,
-                                                        self.config.planning.max_attempts, checkpoint)
+                                                        self.config.planning.max_attempts, grasps, checkpoint)
                 timings["plan_s"] = time.perf_counter() - t
+            plan_reply = {"grasp": motion.grasp, "plan_attempts": attempts, "q_start_from": q_from,
+                          "q_start_rad": np.asarray(q, dtype=float).tolist(), "summary": motion.summary}
             checkpoint()
+        if req.execute:
+            assert self.arm is not None
             on_stage("execute")
             t = time.perf_counter()
 
@@ -211,7 +242,7 @@ class PlacePipeline:
                     raise RequestError(why, f"{exc.message} ({ABORT_MESSAGES.get(why, why)})") from exc
                 raise
             timings["execute_s"] = time.perf_counter() - t
-            execution = {"plan_attempts": attempts, "steps": steps}
+            execution = {"plan_attempts": attempts, "grasp": motion.grasp, "steps": steps}
 
         rows = []
         for i, r in enumerate(ranked):
@@ -222,6 +253,8 @@ class PlacePipeline:
             chosen = rows[chosen_i] | {"T_base_object": (T_base_area @ ranked[chosen_i].T_area_object).tolist()}
         if req.execute:
             outcome = "placed"
+        elif req.plan:
+            outcome = "planned"
         elif checks is None:
             outcome = "ranked"
         else:
@@ -232,5 +265,6 @@ class PlacePipeline:
             "T_base_area": np.asarray(T_base_area).tolist(),
             "ranking": {"method": scored.method, "scored_by": scored.scored_by, "num_candidates": len(scored),
                         "cached": cached},
-            "candidates": rows, "chosen": chosen, "outcome": outcome, "execution": execution, "timings_s": timings,
+            "candidates": rows, "chosen": chosen, "outcome": outcome, "plan": plan_reply, "execution": execution,
+            "timings_s": timings,
         }

@@ -1,7 +1,7 @@
 """The place-motion planner the daemon calls, as an interface: given the current joints, the
-held object, the area, the area's pose and a placement, a :class:`PlaceMotion` (joint
-trajectories and gripper actions, in order) or ``placebot.motion.errors.PlanningError``
-with the reason.
+held object, the grasps it may be held in, the area, the area's pose and a placement, a
+:class:`PlaceMotion` (joint trajectories and gripper actions, in order, and the grasp it
+holds the object in) or ``placebot.motion.errors.PlanningError`` with the reason.
 
 The Viper s850 planner (Pinocchio IK, collision checks, Ruckig) lives in ``placebot.motion``
 and registers itself with :func:`register_planner`; configuration names it by that name, or
@@ -13,7 +13,7 @@ from __future__ import annotations
 import importlib
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -21,7 +21,7 @@ import numpy as np
 from placebot.devices.trajectory import JointTrajectory
 from placebot.errors import PlacebotError, choices
 from placebot.service.errors import ServiceConfigError
-from placebot.shapes.base import Shape
+from placebot.shapes.base import Grasp, Shape
 
 GRIPPER_ACTIONS: tuple[str, ...] = ("open", "close")
 
@@ -52,9 +52,13 @@ Step = TrajectoryStep | GripperStep
 
 @dataclass(frozen=True)
 class PlaceMotion:
-    """The steps of one placement, in order; the first is a trajectory from the current joints."""
+    """The steps of one placement, in order; the first is a trajectory from the current joints.
+    ``grasp``: the name of the grasp the motion holds the object in; ``summary``: what the
+    planner says of it (JSON-ready: e.g. ``duration_s``, ``attempts``, ``planning_time_s``)."""
 
     steps: tuple[Step, ...]
+    grasp: str = "default"
+    summary: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         if not self.steps or not isinstance(self.steps[0], TrajectoryStep):
@@ -74,10 +78,13 @@ class Planner(ABC):
         area: Shape,
         T_base_area: np.ndarray,
         T_area_object: np.ndarray,
+        grasps: tuple[Grasp, ...],
     ) -> PlaceMotion:
-        """The motion from joints ``q_current_rad`` (J,) [rad] that brings ``obj`` (held at its
-        grasp) to ``T_area_object`` in ``area`` at ``T_base_area``, releases it and retreats.
-        Raises ``PlanningError`` naming the failing segment and why."""
+        """The motion from joints ``q_current_rad`` (J,) [rad] that brings ``obj`` to
+        ``T_area_object`` in ``area`` at ``T_base_area``, releases it and retreats, holding it
+        in one of ``grasps`` (the grasp it is held in, or several for the planner to choose
+        from, in order of preference). Raises ``PlanningError`` naming the failing segment
+        and why."""
 
 
 _PLANNERS: dict[str, Callable[[Any], Planner]] = {}

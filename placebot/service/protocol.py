@@ -6,6 +6,12 @@ A request is a JSON object (``PLACE_REQUEST_SCHEMA`` in :mod:`placebot.service.s
     {"request_id": "r-17", "object": "martini", "area": "stemware-holder",
      "top_k": 5, "verify": true, "execute": false}
 
+``grasp`` names the grasp the object is held in (one of the object's grasps, ``placebot
+shapes grasps NAME``; default: its own, the first); ``"any"`` lets the planner choose one,
+which only a request that plans without executing (``"plan": true, "execute": false``) may
+ask: the daemon places a held object and cannot regrasp it, so the reply says in which grasp
+to hand the object over.
+
 Only ``object`` and ``area`` are required. Every request gets exactly one reply: a result,
 or ``{"request_id": ..., "error": {"code": ..., "message": ...}}`` with one of
 :data:`ERROR_CODES`; the request id is echoed whenever the payload parsed as a JSON object
@@ -35,13 +41,14 @@ ERROR_CODES: dict[str, str] = {
                    "range (the message names the field and what it accepts)",
     "unknown_object": "the object is not one the daemon knows (the message lists them)",
     "unknown_area": "the area is not a configured placing area (the message lists them)",
+    "unknown_grasp": "the grasp is not one of the object's grasps, nor \"any\" (the message lists them)",
     "non_finite": "a number is NaN or infinite (the message names the field)",
     "bad_pose": "T_base_area is not a rigid 4x4 transform",
     "payload_too_large": "the payload is longer than service.max_request_bytes",
     "busy": "the queue is full (service.queue_size requests already wait); try again later",
     "no_arm": "execute was asked but no arm is configured (arm.driver = \"none\") or its node is not alive",
     "planning_unavailable": "execute was asked but no motion planner is configured (planning.planner = \"none\")",
-    "no_placement": "execute was asked but none of the top_k placements passed verification",
+    "no_placement": "execute or plan was asked but none of the top_k placements passed verification",
     "planning_failed": "no verified placement could be planned (the message gives each attempt's reason)",
     "execution_failed": "the arm or gripper rejected or failed a step, or it overran or ended off target",
     "arm_lost": "the arm node went away (liveliness or joint state lost) during the motion",
@@ -51,8 +58,10 @@ ERROR_CODES: dict[str, str] = {
 }
 MAX_EXCLUDED = 1000
 """At most this many candidates may be excluded by one request."""
-REQUEST_FIELDS: tuple[str, ...] = ("request_id", "object", "area", "top_k", "verify", "execute", "T_base_area",
-                                   "exclude_candidates")
+REQUEST_FIELDS: tuple[str, ...] = ("request_id", "object", "area", "top_k", "verify", "execute", "plan", "grasp",
+                                   "T_base_area", "exclude_candidates")
+ANY_GRASP = "any"
+"""The ``grasp`` of a request that lets the planner choose (plan only)."""
 MAX_REQUEST_ID_CHARS = 128
 _auto_ids = itertools.count(1)
 
@@ -64,6 +73,8 @@ class RequestLimits:
 
     objects: tuple[str, ...]
     areas: tuple[str, ...]
+    grasps: dict[str, tuple[str, ...]] | None = None
+    """Per object, its grasp names (None: any name passes here and is checked later)."""
     max_bytes: int = 65536
     max_top_k: int = 20
     default_top_k: int = 5
@@ -84,10 +95,17 @@ class PlaceRequest:
     T_base_area: np.ndarray | None = None
     exclude_candidates: tuple[int, ...] = ()
     """Candidate indices left out of the ranking (e.g. placements already tried)."""
+    plan: bool = False
+    """Plan the place motion (always when ``execute``)."""
+    grasp: str | None = None
+    """The grasp the object is held in (None: its own), or :data:`ANY_GRASP`."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"request_id": self.request_id, "object": self.object, "area": self.area,
-                               "top_k": self.top_k, "verify": self.verify, "execute": self.execute}
+                               "top_k": self.top_k, "verify": self.verify, "execute": self.execute,
+                               "plan": self.plan}
+        if self.grasp is not None:
+            out["grasp"] = self.grasp
         if self.T_base_area is not None:
             out["T_base_area"] = self.T_base_area.tolist()
         if self.exclude_candidates:
@@ -164,11 +182,30 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
     if isinstance(top_k, bool) or not isinstance(top_k, int) or not 1 <= top_k <= limits.max_top_k:
         raise bad("bad_request", f"top_k must be an integer in [1, {limits.max_top_k}], got {_type_name(top_k)} {top_k!r}")
     flags = {}
-    for k, default in (("verify", limits.default_verify), ("execute", False)):
+    for k, default in (("verify", limits.default_verify), ("execute", False), ("plan", None)):
         v = d.get(k, default)
-        if not isinstance(v, bool):
+        if not isinstance(v, bool) and not (k == "plan" and v is None):
             raise bad("bad_request", f"{k} must be true or false, got {_type_name(v)} {v!r}")
         flags[k] = v
+    if flags["plan"] is False and flags["execute"]:
+        raise bad("bad_request", "plan false with execute true: an executed placement is always planned; "
+                                 "leave plan out or set it true")
+    flags["plan"] = bool(flags["plan"]) or flags["execute"]
+    grasp = d.get("grasp")
+    if grasp is not None:
+        if not isinstance(grasp, str) or not grasp:
+            raise bad("bad_request", f"grasp must be a grasp's name or {ANY_GRASP!r}, got {_type_name(grasp)} "
+                                     f"{str(grasp)[:40]!r}")
+        names = None if limits.grasps is None else limits.grasps.get(d["object"], ())
+        if names is not None and grasp != ANY_GRASP and grasp not in names:
+            raise bad("unknown_grasp", f"object {d['object']!r} has no grasp {grasp!r}; valid: {ANY_GRASP!r} (plan "
+                                       f"only), {choices(names)}")
+        if grasp == ANY_GRASP and flags["execute"]:
+            raise bad("bad_request", f"grasp {ANY_GRASP!r} cannot be executed: the daemon places the object in the "
+                                     "grasp it is held in and cannot regrasp; name that grasp, or send "
+                                     '"plan": true, "execute": false to learn which grasp to hand it over in')
+        if grasp == ANY_GRASP and not flags["plan"]:
+            raise bad("bad_request", f"grasp {ANY_GRASP!r} asks the planner to choose: send it with \"plan\": true")
     T = None
     if d.get("T_base_area") is not None:
         T = d["T_base_area"]
@@ -187,4 +224,5 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
         raise bad("bad_request", f"exclude_candidates must be a list of at most {MAX_EXCLUDED} distinct candidate "
                                  f"indices (integers >= 0), got {_type_name(excl)} {str(excl)[:80]}")
     return PlaceRequest(request_id=rid, object=d["object"], area=d["area"], top_k=top_k, verify=flags["verify"],
-                        execute=flags["execute"], T_base_area=T, exclude_candidates=tuple(excl))
+                        execute=flags["execute"], T_base_area=T, exclude_candidates=tuple(excl),
+                        plan=flags["plan"], grasp=grasp)

@@ -6,9 +6,9 @@ from __future__ import annotations
 from typing import Any
 
 from placebot.devices.arm_protocol import POSE_SCHEMA
-from placebot.service.protocol import ERROR_CODES, MAX_EXCLUDED, MAX_REQUEST_ID_CHARS
+from placebot.service.protocol import ANY_GRASP, ERROR_CODES, MAX_EXCLUDED, MAX_REQUEST_ID_CHARS
 
-OUTCOMES: tuple[str, ...] = ("ranked", "verified", "no_verified_placement", "placed")
+OUTCOMES: tuple[str, ...] = ("ranked", "verified", "no_verified_placement", "planned", "placed")
 STATUS_STATES: tuple[str, ...] = ("starting", "idle", "working", "stopping")
 STAGES: tuple[str, ...] = ("rank", "verify", "plan", "execute")
 TIMING_KEYS: tuple[str, ...] = ("queue_s", "rank_s", "verify_s", "plan_s", "execute_s", "to_planning_s",
@@ -45,6 +45,12 @@ PLACE_REQUEST_SCHEMA: dict[str, Any] = {
                   "ranking.default_top_k, at most ranking.max_top_k)"},
         "verify": {"type": "boolean", "description": "simulate the top_k in PyBullet (default verify.default)"},
         "execute": {"type": "boolean", "description": "plan and carry out the placement (default false)"},
+        "plan": {"type": "boolean", "description": "plan the place motion (default: as execute); with execute false, "
+                 "the reply has the plan and nothing moves"},
+        "grasp": {"type": "string", "minLength": 1,
+                  "description": f"the grasp the object is held in (default: its own, the first of placebot shapes "
+                                 f"grasps OBJECT), or {ANY_GRASP!r} to let the planner choose (plan true, execute "
+                                 f"false only)"},
         "T_base_area": {**POSE_SCHEMA, "description": "the area's pose in the base frame, overriding the configured one"},
         "exclude_candidates": {"type": "array", "items": {"type": "integer", "minimum": 0}, "maxItems": MAX_EXCLUDED,
                                "uniqueItems": True,
@@ -55,7 +61,7 @@ PLACE_REQUEST_SCHEMA: dict[str, Any] = {
 PLACE_REPLY_SCHEMA: dict[str, Any] = {
     "title": "place reply", "type": "object", "additionalProperties": False,
     "required": ["request_id", "object", "area", "T_base_area", "ranking", "candidates", "chosen", "outcome",
-                 "execution", "timings_s"],
+                 "plan", "execution", "timings_s"],
     "properties": {
         "request_id": {"type": "string"},
         "object": {"type": "string"},
@@ -83,11 +89,30 @@ PLACE_REPLY_SCHEMA: dict[str, Any] = {
             }],
         },
         "outcome": {"enum": list(OUTCOMES)},
+        "plan": {
+            "description": "the place motion of the chosen candidate; null when plan (or execute) was false",
+            "oneOf": [{"type": "null"}, {
+                "type": "object", "additionalProperties": False,
+                "required": ["grasp", "plan_attempts", "q_start_from", "q_start_rad", "summary"],
+                "properties": {
+                    "grasp": {"type": "string", "description": "the grasp the motion holds the object in"},
+                    "plan_attempts": {"type": "integer", "minimum": 1,
+                                      "description": "placements tried, best first, until one planned"},
+                    "q_start_from": {"enum": ["arm", "start_joints_deg"],
+                                     "description": "the arm's joints, or planning.start_joints_deg"},
+                    "q_start_rad": {"type": "array", "items": _NUM},
+                    "summary": {"type": "object", "description": "what the planner reports (the Viper s850 "
+                                "planner: grasp, grasp_width_m, release_width_m, duration_s, attempts, "
+                                "planning_time_s, insertion_direction, q_final_rad)"},
+                },
+            }],
+        },
         "execution": {
             "oneOf": [{"type": "null"}, {
-                "type": "object", "additionalProperties": False, "required": ["plan_attempts", "steps"],
+                "type": "object", "additionalProperties": False, "required": ["plan_attempts", "grasp", "steps"],
                 "properties": {
                     "plan_attempts": {"type": "integer", "minimum": 1},
+                    "grasp": {"type": "string"},
                     "steps": {"type": "array", "items": {
                         "type": "object", "additionalProperties": False, "required": ["name", "kind", "duration_s"],
                         "properties": {"name": {"type": "string"}, "kind": {"enum": ["trajectory", "gripper"]},

@@ -1,5 +1,5 @@
 """A shape: a union of convex parts with a canonical frame, physical properties and, for
-objects, a pre-defined grasp.
+objects, a set of pre-defined grasps (the family's own first; :mod:`placebot.shapes.grasp_set`).
 
 Canonical frames (z up, metres) are documented per family; every object's model z axis is
 its principal axis (the opening of a mug, bowl or glass; the normal of a plate or disc; the
@@ -40,15 +40,18 @@ class Grasp:
 
     T_object_tcp: np.ndarray
     width_m: float
+    name: str = "default"
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise ShapeParamsError(f"a grasp needs a non-empty name, got {self.name!r}")
         if not 0.0 < self.width_m <= MAX_GRIPPER_OPENING_M:
             raise ShapeParamsError(
                 f"grasp width {self.width_m:.4f} m is outside (0, {MAX_GRIPPER_OPENING_M}] m, the gripper's opening"
             )
 
     def to_json(self) -> dict:
-        return {"T_object_tcp": np.asarray(self.T_object_tcp).tolist(), "width_m": self.width_m}
+        return {"name": self.name, "T_object_tcp": np.asarray(self.T_object_tcp).tolist(), "width_m": self.width_m}
 
 
 @dataclass(frozen=True, eq=False)
@@ -61,7 +64,7 @@ class Shape:
     params: dict[str, Any]
     frame: str
     density_kg_m3: float | None = None
-    grasp: Grasp | None = None
+    grasps: tuple[Grasp, ...] = ()
     regions: dict[str, Region] = field(default_factory=dict)
     description: str = ""
     source: str = "family"
@@ -73,6 +76,28 @@ class Shape:
             raise ShapeError(f"shape {self.name!r} has no convex parts")
         if self.kind == "object" and (self.density_kg_m3 is None or self.density_kg_m3 <= 0):
             raise ShapeError(f"object {self.name!r} needs a positive density, got {self.density_kg_m3}")
+        names = [g.name for g in self.grasps]
+        if len(set(names)) != len(names):
+            raise ShapeError(f"shape {self.name!r} has grasps with the same name: {names}")
+
+    # --- grasps ---------------------------------------------------------------------------
+    @property
+    def grasp(self) -> Grasp | None:
+        """The object's own grasp (the first of :attr:`grasps`), None if it has none."""
+        return self.grasps[0] if self.grasps else None
+
+    @property
+    def grasp_names(self) -> tuple[str, ...]:
+        return tuple(g.name for g in self.grasps)
+
+    def grasp_named(self, name: str) -> Grasp:
+        """The grasp called ``name``; :class:`ShapeError` listing the valid names otherwise."""
+        for g in self.grasps:
+            if g.name == name:
+                return g
+        if not self.grasps:
+            raise ShapeError(f"{self.kind} {self.name!r} has no grasps")
+        raise ShapeError(f"object {self.name!r} has no grasp {name!r}; valid: {', '.join(self.grasp_names)}")
 
     # --- geometry -------------------------------------------------------------------------
     @cached_property
@@ -152,6 +177,7 @@ class Shape:
             )
         if self.grasp is not None:
             out["grasp"] = self.grasp.to_json()
+            out["grasps"] = [g.to_json() for g in self.grasps]
         return out
 
 

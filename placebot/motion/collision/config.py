@@ -5,6 +5,10 @@ Defaults and why:
   and the placing area. The arm repeats to about 1 mm with the gripper (the paper's
   measurement) and the area's pose comes from perception; 5 mm covers both and still lets the
   fingers work between the pegs of a rack (a 5 cm slot leaves about 1 cm beside a pinched rim).
+- ``finger_clearance_m`` 3 mm: the fingers on the insertion line, at the release and on the
+  retreat keep this far from the table and the area (5 mm elsewhere): they must work close to
+  the surface an object lies on (a plate's rim pinched a few millimetres above a table); 3 mm
+  still covers the arm's repeatability.
 - ``self_clearance_m`` 5 mm between links that are not adjacent (see
   :mod:`placebot.motion.collision.pairs`) and between the held object and the links that move
   relative to it.
@@ -43,6 +47,7 @@ class CollisionConfig:
     """Clearances [m] per kind of pair and the resolution of sampled path checks."""
 
     clearance_m: float = 0.005
+    finger_clearance_m: float = 0.003
     self_clearance_m: float = 0.005
     contact_clearance_m: float = 0.0002
     release_clearance_m: float = 0.001
@@ -51,7 +56,7 @@ class CollisionConfig:
     cylinder_sides: int = 16
 
     def __post_init__(self) -> None:
-        check_nonnegative(self, "clearance_m", "self_clearance_m", "release_clearance_m", error=CollisionConfigError)
+        check_nonnegative(self, "clearance_m", "finger_clearance_m", "self_clearance_m", "release_clearance_m", error=CollisionConfigError)
         check_positive(self, "max_check_step_m", "max_check_joint_step_rad", error=CollisionConfigError)
         check_int(self, "cylinder_sides", 6, CollisionConfigError, 256)
         c = self.contact_clearance_m

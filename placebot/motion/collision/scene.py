@@ -20,13 +20,16 @@ category       objects                 free   carry  insert  release
 self           arm - arm (non-adjacent) self   self   self    self
 robot-table    moving arm - table      clear  clear  clear   clear
 robot-area     arm - area              clear  clear  clear   clear
+finger-table   fingers - table         clear  clear  finger  finger
+finger-area    fingers - area          clear  clear  finger  finger
 held-robot     held - arm not on j6    -      self   self    -
 held-table     held - table            -      clear  contact -
 held-area      held - area             -      clear  contact -
 placed-robot   placed - moving arm     -      -      -       release
 ============== ======================= ====== ====== ======= =======
 
-(``self`` = ``self_clearance_m``, ``clear`` = ``clearance_m``, ``contact`` =
+(``self`` = ``self_clearance_m``, ``clear`` = ``clearance_m``, ``finger`` =
+``finger_clearance_m``, ``contact`` =
 ``contact_clearance_m``, ``release`` = ``release_clearance_m``; see
 :class:`CollisionConfig`). ``free``: the arm alone; ``carry``: holding the object away from
 the placement (the approach); ``insert``: holding it on the line into the placement, where it
@@ -65,8 +68,8 @@ from placebot.shapes.base import Shape
 log = logging.getLogger(__name__)
 
 MODES: tuple[str, ...] = ("free", "carry", "insert", "release")
-CATEGORIES: tuple[str, ...] = ("self", "robot-table", "robot-area", "held-robot", "held-table", "held-area",
-                               "placed-robot")
+CATEGORIES: tuple[str, ...] = ("self", "robot-table", "robot-area", "finger-table", "finger-area", "held-robot",
+                               "held-table", "held-area", "placed-robot")
 HOLDING_MODES = ("carry", "insert")
 DEFAULT_CELL = CellLayout()
 
@@ -179,8 +182,9 @@ class CollisionScene:
         self.self_pair_table = self_pairs(robot.model, robot.collision_model)
         moving_robot = [i for i in self.robot_ids if not self._static[i]]
         pairs: list[tuple[int, int, str]] = [(p.first, p.second, "self") for p in self.self_pair_table if p.checked]
-        pairs += [(i, t, "robot-table") for i in moving_robot for t in self.table_ids]
-        pairs += [(i, a, "robot-area") for i in moving_robot for a in self.area_ids]
+        fingers = set(self.finger_ids)
+        pairs += [(i, t, "finger-table" if i in fingers else "robot-table") for i in moving_robot for t in self.table_ids]
+        pairs += [(i, a, "finger-area" if i in fingers else "robot-area") for i in moving_robot for a in self.area_ids]
         not_on_last = [i for i in self.robot_ids if joints[i] != self.last_joint]
         pairs += [(i, h, "held-robot") for h in self.held_ids for i in not_on_last]
         pairs += [(h, t, "held-table") for h in self.held_ids for t in self.table_ids]
@@ -226,6 +230,8 @@ class CollisionScene:
             return c.self_clearance_m
         if category in ("robot-table", "robot-area"):
             return c.clearance_m
+        if category in ("finger-table", "finger-area"):
+            return c.finger_clearance_m if mode in ("insert", "release") else c.clearance_m
         if category == "held-robot":
             return c.self_clearance_m if mode in HOLDING_MODES else None
         if category in ("held-table", "held-area"):

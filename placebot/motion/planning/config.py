@@ -25,6 +25,9 @@ Defaults and why:
   singularity or a configuration flip on the line, and the line is rejected.
 - ``max_ik_solutions`` 8: per direction, at most this many pre-place IK solutions (nearest to
   the current joints first) are tried.
+- ``max_grasps`` 12: when the planner may choose the grasp (:mod:`placebot.motion.planning.grasp_choice`),
+  at most this many of the object's grasps that put the tool within reach of the placement
+  are planned in full (in the order that module gives).
 """
 
 from __future__ import annotations
@@ -79,6 +82,7 @@ class PlaceConfig:
     line_step_m: float = 0.002
     max_line_joint_step_rad: float = 0.1
     max_ik_solutions: int = 8
+    max_grasps: int = 12
     limits: MotionLimits = field(default_factory=MotionLimits)
     collision: CollisionConfig = field(default_factory=CollisionConfig)
     cell: CellLayout | None = field(default_factory=CellLayout)
@@ -106,6 +110,7 @@ class PlaceConfig:
                                    f"{self.release_margins_m!r}")
         object.__setattr__(self, "release_margins_m", margins)
         check_int(self, "max_ik_solutions", 1, PlaceConfigError)
+        check_int(self, "max_grasps", 1, PlaceConfigError)
         if self.max_approach_m < self.approach_m:
             raise PlaceConfigError(f"PlaceConfig.max_approach_m ({self.max_approach_m}) must be at least "
                                    f"approach_m ({self.approach_m})")
@@ -153,6 +158,7 @@ class PlaceConfig:
             "release_margins_m": list(self.release_margins_m), "release_dwell_s": self.release_dwell_s,
             "line_speed_scale": self.line_speed_scale, "line_step_m": self.line_step_m,
             "max_line_joint_step_rad": self.max_line_joint_step_rad, "max_ik_solutions": self.max_ik_solutions,
+            "max_grasps": self.max_grasps,
             "limits": {"velocity_rad_s": list(lim.velocity_rad_s), "acceleration_rad_s2": list(lim.acceleration_rad_s2),
                        "jerk_rad_s3": list(lim.jerk_rad_s3), "speed_scale": lim.speed_scale, "rate_hz": lim.rate_hz},
             "collision": self.collision.to_json(),

@@ -204,7 +204,7 @@ class PlacePlanner:
                 except _Rejected as r:
                     rejected.append(r)
                     continue
-                plan = self._build(approach, qs, q0, T_goal, T_pre, d, dist, grasp.width_m, release_w, attempts, t0)
+                plan = self._build(approach, qs, q0, T_goal, T_pre, d, dist, grasp, release_w, attempts, t0)
                 log.info("place plan: %d attempt(s), %.3f s of motion, %.1f ms", attempts, plan.duration_s,
                          1e3 * plan.planning_time_s)
                 return plan
@@ -296,7 +296,7 @@ class PlacePlanner:
         return traj
 
     def _build(self, approach: Trajectory, qs: np.ndarray, q0: np.ndarray, T_goal: np.ndarray, T_pre: np.ndarray,
-               d: tuple[float, ...], dist: float, grasp_w: float, release_w: float, attempts: int,
+               d: tuple[float, ...], dist: float, grasp: Grasp, release_w: float, attempts: int,
                t0: float) -> PlacePlan:
         cfg, robot = self.config, self.robot
         rate = cfg.limits.rate_hz
@@ -322,8 +322,9 @@ class PlacePlanner:
         return PlacePlan(
             segments=tuple(segments), joint_names=robot.joint_names, rate_hz=float(rate), q_start=q0.copy(),
             q_final=segments[-1].samples.q[-1].copy(), T_base_tcp_goal=T_goal, T_base_tcp_preplace=T_pre,
-            insertion_direction=np.array(d), approach_distance_m=float(dist), grasp_width_m=float(grasp_w),
+            insertion_direction=np.array(d), approach_distance_m=float(dist), grasp_width_m=float(grasp.width_m),
             release_width_m=float(release_w), attempts=attempts, planning_time_s=time.perf_counter() - t0,
+            grasp_name=grasp.name,
         )
 
     @staticmethod

@@ -55,7 +55,8 @@ class PlacePlan:
     """The place motion: ``segments`` in order, for joints ``joint_names`` sampled at
     ``rate_hz`` [Hz]; ``q_start`` and ``q_final`` (6,) [rad]; the tool's goal and pre-place
     poses ``T_base_tcp_goal``/``T_base_tcp_preplace`` (4,4); the insertion direction used (area
-    frame, unit) and the withdrawal distance [m]; the grasp and release openings [m]; how many
+    frame, unit) and the withdrawal distance [m]; the grasp held (``grasp_name``), its and the
+    release's openings [m]; how many
     (direction, IK solution) attempts it took and the planning time [s]."""
 
     segments: tuple[Segment, ...]
@@ -71,6 +72,7 @@ class PlacePlan:
     release_width_m: float
     attempts: int
     planning_time_s: float
+    grasp_name: str = "default"
 
     @property
     def duration_s(self) -> float:
@@ -96,6 +98,7 @@ class PlacePlan:
             "T_base_tcp_preplace": self.T_base_tcp_preplace.tolist(),
             "insertion_direction": self.insertion_direction.tolist(),
             "approach_distance_m": self.approach_distance_m,
+            "grasp": self.grasp_name,
             "grasp_width_m": self.grasp_width_m,
             "release_width_m": self.release_width_m,
             "attempts": self.attempts,

@@ -16,6 +16,7 @@ import numpy as np
 from placebot.geometry.primitives import annular_sectors, cylinder, revolved_shell
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
+from placebot.shapes.grasp_set import EVERY_45_DEG, FINGER_PATCH_Z_M, GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 CERAMIC_DENSITY_KG_M3 = 2400.0
@@ -98,6 +99,21 @@ def _profile(p: BowlParams) -> np.ndarray:
     return prof
 
 
+FOOT_TIP_DEPTH_M = 0.004
+"""A foot grasp reaches this far [m] up the foot ring (its fingertips stop short of the bottom)."""
+
+
+def _families(p: BowlParams, T_rim: np.ndarray) -> tuple[GraspFamily, ...]:
+    """The rim turned all round and tilted over it; the foot ring pinched from below (the
+    approach along the bowl's axis, fingers closing across the ring): the grasp for a bowl
+    upside down, its foot up."""
+    T_foot = np.eye(4)
+    T_foot[:3, :3] = np.column_stack([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # TCP x, y, z
+    T_foot[:3, 3] = (p.foot_radius_m - p.foot_width_m / 2, 0.0, FOOT_TIP_DEPTH_M - FINGER_PATCH_Z_M[1])
+    return (GraspFamily("rim", T_rim, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0), "x", p.grasp_clearance_m),
+            GraspFamily("foot", T_foot, EVERY_45_DEG, (0.0, 30.0, -30.0), "x", p.grasp_clearance_m))
+
+
 class Bowl(ShapeFamily):
     name = "bowl"
     kind = "object"
@@ -129,14 +145,15 @@ class Bowl(ShapeFamily):
         T[:3, :3] = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # TCP x, y, z
         T[:3, 3] = (r_g, 0.0, z_g)
         width = p.shell_thickness_m / np.sin(angle) + p.grasp_clearance_m
+        parts = (*foot, bottom, *shell)
         return Shape(
             name=self.name,
             kind="object",
-            parts=(*foot, bottom, *shell),
+            parts=parts,
             params=asdict(p),
             frame="z is the bowl's axis, opening toward +z, origin at the centre of the foot ring's underside",
             density_kg_m3=CERAMIC_DENSITY_KG_M3,
-            grasp=Grasp(T_object_tcp=T, width_m=float(width)),
+            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=float(width), name="rim"), _families(p, T)),
             description=self.description,
         )
 

@@ -18,6 +18,7 @@ import numpy as np
 from placebot.geometry.primitives import polyline_rods
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_positive
 from placebot.shapes.errors import ShapeParamsError
+from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 MIN_OPENING_M = 0.024  # the crook must clear a 2.4 cm rod (a 6 mm hook rod with margin) [m]
@@ -98,15 +99,17 @@ class CandyCane(ShapeFamily):
         T = np.eye(4)
         T[:3, :3] = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
+        parts = tuple(parts)
         return Shape(
             name=self.name,
             kind="object",
-            parts=tuple(parts),
+            parts=parts,
             params=asdict(p),
             frame="z along the straight shaft, origin at the centre of its bottom end; the crook curls "
             "toward +x in the x-z plane",
             density_kg_m3=SUGAR_DENSITY_KG_M3,
-            grasp=Grasp(T_object_tcp=T, width_m=2 * p.radius_m + p.grasp_clearance_m),
+            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=2 * p.radius_m + p.grasp_clearance_m, name="shaft"),
+                             (GraspFamily("shaft", T, (0.0, 90.0, 180.0, 270.0), (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),)),
             description=self.description,
         )
 

@@ -15,6 +15,7 @@ import numpy as np
 from placebot.geometry.primitives import annular_sectors
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
+from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 POLYCARBONATE_DENSITY_KG_M3 = 1200.0
@@ -69,15 +70,17 @@ class Disc(ShapeFamily):
         T = np.eye(4)
         T[:3, :3] = np.column_stack([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (p.outer_radius_m - p.grasp_depth_m, 0.0, p.thickness_m / 2)
+        parts = tuple(ring)
         return Shape(
             name=self.name,
             kind="object",
-            parts=tuple(ring),
+            parts=parts,
             params=asdict(p),
             frame="z is the disc's normal, origin at the centre of the hole on the underside; "
             "the disc spans z in [0, thickness_m]",
             density_kg_m3=POLYCARBONATE_DENSITY_KG_M3,
-            grasp=Grasp(T_object_tcp=T, width_m=p.thickness_m + p.grasp_clearance_m),
+            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=p.thickness_m + p.grasp_clearance_m, name="edge"),
+                             (GraspFamily("edge", T, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0, -60.0), "x", p.grasp_clearance_m),)),
             description=self.description,
         )
 

@@ -15,6 +15,7 @@ import numpy as np
 from placebot.geometry.primitives import cylinder, revolved_shell
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
+from placebot.shapes.grasp_set import EVERY_45_DEG, FINGER_PATCH_Z_M, GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 GLASS_DENSITY_KG_M3 = 2500.0
@@ -75,6 +76,22 @@ class MartiniParams:
         return self.foot_thickness_m + self.stem_length_m + self.bowl_height_m
 
 
+FOOT_TIP_RADIUS_M = 0.01
+"""A foot grasp reaches in until the fingertips are this far [m] from the glass's axis (clear of
+the stem)."""
+
+
+def _families(p: MartiniParams, T_stem: np.ndarray) -> tuple[GraspFamily, ...]:
+    """The stem turned all round and leaning along it; the foot's edge pinched from outside
+    (fingers closing along the axis, the approach toward the axis), turned and tilted over it:
+    the grasp for a glass hanging upside down, its foot up."""
+    T_foot = np.eye(4)
+    T_foot[:3, :3] = np.column_stack([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
+    T_foot[:3, 3] = (FOOT_TIP_RADIUS_M + FINGER_PATCH_Z_M[1], 0.0, p.foot_thickness_m / 2)
+    return (GraspFamily("stem", T_stem, EVERY_45_DEG, (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),
+            GraspFamily("foot", T_foot, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0, -60.0), "x", p.grasp_clearance_m))
+
+
 class Martini(ShapeFamily):
     name = "martini"
     kind = "object"
@@ -110,14 +127,16 @@ class Martini(ShapeFamily):
         T = np.eye(4)
         T[:3, :3] = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (0.0, 0.0, p.foot_thickness_m + p.stem_length_m / 2)
+        parts = (foot, stem, *bowl)
         return Shape(
             name=self.name,
             kind="object",
-            parts=(foot, stem, *bowl),
+            parts=parts,
             params=asdict(p),
             frame="z is the glass's axis, opening toward +z, origin at the centre of the underside of the foot",
             density_kg_m3=GLASS_DENSITY_KG_M3,
-            grasp=Grasp(T_object_tcp=T, width_m=2 * p.stem_radius_m + p.grasp_clearance_m),
+            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=2 * p.stem_radius_m + p.grasp_clearance_m,
+                                          name="stem"), _families(p, T)),
             description=self.description,
         )
 

@@ -15,6 +15,7 @@ import numpy as np
 from placebot.geometry.primitives import annular_sectors, cylinder, polyline_rods
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
+from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 MIN_HANDLE_THICKNESS_M = 0.008  # a handle thinner than this is not a ceramic mug's [m]
@@ -131,15 +132,17 @@ class Mug(ShapeFamily):
         T = np.eye(4)
         T[:3, :3] = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # TCP x, y, z
         T[:3, 3] = (-(p.outer_radius_m - p.wall_thickness_m / 2), 0.0, p.height_m - p.grasp_depth_m)
+        parts = (bottom, *wall, *handle)
         return Shape(
             name=self.name,
             kind="object",
-            parts=(bottom, *wall, *handle),
+            parts=parts,
             params=asdict(p),
             frame="z is the mug's axis, opening toward +z, origin at the centre of the underside; "
             "the handle is on +x in the x-z plane",
             density_kg_m3=CERAMIC_DENSITY_KG_M3,
-            grasp=Grasp(T_object_tcp=T, width_m=p.wall_thickness_m + p.grasp_clearance_m),
+            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=p.wall_thickness_m + p.grasp_clearance_m, name="rim"),
+                             (GraspFamily("rim", T, (0.0, 45.0, 90.0, 270.0, 315.0), (0.0, 30.0, 60.0, -30.0), "x", p.grasp_clearance_m),)),
             description=self.description,
         )
 

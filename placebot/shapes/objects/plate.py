@@ -16,6 +16,7 @@ import numpy as np
 from placebot.geometry.primitives import cylinder, revolved_shell
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
+from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 CERAMIC_DENSITY_KG_M3 = 2400.0
@@ -94,6 +95,21 @@ def _rim_midline(p: PlateParams) -> tuple[np.ndarray, np.ndarray, float]:
     return start, end, angle
 
 
+STEEP_BACK_OFF_M = 0.015
+"""A rim pinched steeply from above (45 degrees and more) has the tool backed off by this much
+[m]: the fingertips reach 5 mm past the grasp point, not 2 cm, and the lower one stays clear
+of the surface the plate lies on."""
+
+
+def _families(p: PlateParams, T_rim: np.ndarray) -> tuple[GraspFamily, ...]:
+    """The rim turned all round, level or tilted 30 degrees; and steeply from above or below
+    (45 to 75 degrees), backed off (:data:`STEEP_BACK_OFF_M`): the grasps of a plate lying on a
+    table or standing in a slot."""
+    return (GraspFamily("rim", T_rim, EVERY_45_DEG, (0.0, 30.0, -30.0), "x", p.grasp_clearance_m),
+            GraspFamily("rim", T_rim, EVERY_45_DEG, (45.0, 60.0, 75.0, -45.0), "x", p.grasp_clearance_m,
+                        STEEP_BACK_OFF_M))
+
+
 class Plate(ShapeFamily):
     name = "plate"
     kind = "object"
@@ -115,15 +131,16 @@ class Plate(ShapeFamily):
         T[:3, :3] = R
         T[:3, 3] = (r_g, 0.0, z_g)
         width = p.rim_thickness_m / np.cos(angle) + p.grasp_clearance_m
+        parts = (base, *rim)
         return Shape(
             name=self.name,
             kind="object",
-            parts=(base, *rim),
+            parts=parts,
             params=asdict(p),
             frame="z is the plate normal (face up), origin at the centre of the underside of the base; "
             "the plate spans z in [0, rim_height_m]",
             density_kg_m3=CERAMIC_DENSITY_KG_M3,
-            grasp=Grasp(T_object_tcp=T, width_m=float(width)),
+            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=float(width), name="rim"), _families(p, T)),
             description=self.description,
         )
 

@@ -20,6 +20,7 @@ from placebot.geometry.primitives import box_between, cylinder, revolved_shell
 from placebot.geometry.transforms import make_pose, rot_z
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
+from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 STAINLESS_DENSITY_KG_M3 = 7900.0
@@ -161,7 +162,8 @@ class Spoon(ShapeFamily):
             frame="z along the spoon from the handle's end (z=0) to the bowl's tip, x across its width, "
             "the bowl's concave side toward +y",
             density_kg_m3=STAINLESS_DENSITY_KG_M3,
-            grasp=Grasp(T_object_tcp=T, width_m=p.handle_thickness_m + p.grasp_clearance_m),
+            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=p.handle_thickness_m + p.grasp_clearance_m, name="handle"),
+                             (GraspFamily("handle", T, (0.0, 180.0), (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),)),
             description=self.description,
         )
 

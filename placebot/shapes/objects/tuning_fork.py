@@ -18,6 +18,7 @@ from placebot.geometry.primitives import annular_sectors, box_between, cylinder
 from placebot.geometry.transforms import make_pose, rot_x
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
+from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 STEEL_DENSITY_KG_M3 = 7850.0
@@ -120,14 +121,16 @@ class TuningFork(ShapeFamily):
         T = np.eye(4)
         T[:3, :3] = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
+        parts = (handle, neck, *yoke, *tines)
         return Shape(
             name=self.name,
             kind="object",
-            parts=(handle, neck, *yoke, *tines),
+            parts=parts,
             params=asdict(p),
             frame="z along the fork from the handle's end (z=0) to the tines' tips, the tines side by side along x",
             density_kg_m3=STEEL_DENSITY_KG_M3,
-            grasp=Grasp(T_object_tcp=T, width_m=2 * p.handle_radius_m + p.grasp_clearance_m),
+            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=2 * p.handle_radius_m + p.grasp_clearance_m, name="handle"),
+                             (GraspFamily("handle", T, EVERY_45_DEG, (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),)),
             description=self.description,
         )
 
