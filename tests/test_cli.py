@@ -19,6 +19,19 @@ def test_shapes_list_json_names_exactly_as_the_spec(capsys):
     assert AREA_NAMES == ("rack-1", "rack-2", "rack-3", "flat", "pen-holder", "hook", "stemware-holder")
 
 
+def test_shapes_grasps(capsys):
+    assert main(["shapes", "grasps", "martini"]) == 0
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == ("32 grasps of martini (the first is its own; the tool's approach and closing directions in the "
+                      "object's frame):")
+    assert out[1].split()[:4] == ["stem", "opening", "18.0", "mm"] and len(out) == 33
+    assert main(["shapes", "grasps", "plate", "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc[0]["name"] == "rim" and len(doc[0]["T_object_tcp"]) == 4 and doc[0]["width_m"] > 0
+    assert main(["shapes", "grasps", "rack-1"]) == 2
+    assert "unknown object name 'rack-1'; valid names: 'plate'" in capsys.readouterr().err
+
+
 def test_shapes_export(tmp_path, capsys):
     assert main(["shapes", "export", "plate", "--out", str(tmp_path)]) == 0
     meta = json.loads((tmp_path / "plate.json").read_text())

@@ -20,6 +20,7 @@ from placebot.experiments.robot import (
 )
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import make_pose, rot_z
+from placebot.shapes.registry import get_shape
 
 READY = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
 
@@ -114,6 +115,8 @@ def test_config_refuses_bad_values(tmp_path):
         RobotExperimentConfig(models=("sesx",))
     with pytest.raises(ExperimentError, match=r"RobotExperimentConfig.trials must be an integer in \[1, 1000\], got 0"):
         RobotExperimentConfig(trials=0)
+    with pytest.raises(ExperimentError, match=r"^RobotExperimentConfig.grasps 'best' is unknown; valid: 'choose', 'own'$"):
+        RobotExperimentConfig(grasps="best")
     with pytest.raises(ExperimentError, match="repeated pairs"):
         RobotExperimentConfig(pairs=("plate:rack-1", "plate:rack-1"))
     with pytest.raises(DatasetError, match="plate:hook"):
@@ -178,6 +181,9 @@ def test_small_run_writes_robot_json_and_md_that_recompute(tmp_path):
     assert np.allclose(a["ground_truth"]["T_base_area"], seso["perturbation"]["T_base_area"])
     assert not np.allclose(seso["perturbation"]["T_base_area"], make_pose(t=np.array([0.5, 0.0, 0.0])))
     assert a["reply"]["ranking"]["scored_by"] is not None and a["reply"]["top_k"] == 10
+    # the grasp was chosen by a plan-only request, the plate handed over in it, then placed in it
+    assert a["plan_reply"]["outcome"] == "planned" and a["plan_reply"]["grasp"] == a["grasp"] == a["reply"]["grasp"]
+    assert a["ground_truth"]["gripper"]["holding"] is False and a["grasp"] in get_shape("plate", "object").grasp_names
     neno = saved["trials"][1]
     assert neno["model_file"].endswith("models/neno__plate__rack-1.npz") and (out / "models/neno__plate__rack-1.npz").is_file()
     if not neno["attempts"][0]["success"] and neno["attempts"][0]["placed"]:
