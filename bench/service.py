@@ -3,20 +3,22 @@
 
     .venv/bin/python bench/service.py [--repeats 50] [--connect tcp/127.0.0.1:7447 --prefix placebot]
 
-Without ``--connect`` it starts ``placebot serve`` itself on a free loopback port (nothing
-preloaded, so the first request of each pair is measured cold, then ``--repeats`` warm ones
-with the pair's scored candidates cached). Requests are ``execute: false``, ``verify: true``,
-``top_k`` 5: until a planner and an arm node exist, ``to_planning_s`` (arrival to the start of
-planning) stands in for "to the first trajectory". Prints a Markdown table and saves
-bench/results/service.json.
+Without ``--connect`` it starts ``placebot serve`` itself on a free loopback port with
+``verify.cache = false`` (nothing preloaded, so the first request of each pair is measured
+cold, then ``--repeats`` warm ones with the pair's scored candidates cached, each simulating
+its top_k again: the cost of verification itself). Requests are ``execute: false``,
+``verify: true``, ``top_k`` 5; ``to_planning_s`` is the arrival to the start of planning.
 
 Then (unless ``--execute-repeats 0``) the end-to-end goal itself: a daemon with the Zenoh arm
 and the Viper s850 planner, and the simulated cell at realtime_factor 0, both as processes on
 loopback Zenoh (``placebot.cli.cell_processes``); ``--execute-repeats`` execute requests per
 pair and per top_k (5, the daemon's default, and 10), each in a fresh cell (the scene reset,
-the arm at the ready pose), the pair's candidates already scored (preloaded).
+the arm at the ready pose), the pairs preloaded; twice: with the verification cache off (every
+request simulates its candidates: what a pair's first request costs) and on (the daemon's
+default: the preloaded pairs' best 10 verified at start-up, later requests reuse them).
 ``to_first_trajectory_s`` (arrival to the arm's acceptance of the first trajectory) is
-reported as median and p99, with the rank, verify and plan medians.
+reported as median and p99, with the rank, verify and plan medians. Prints Markdown tables
+and saves bench/results/service.json.
 """
 
 from __future__ import annotations
@@ -70,7 +72,8 @@ def _ask(sess, prefix: str, req: dict) -> tuple[dict, float]:
 
 def _start_daemon(port: int, prefix: str, tmp: Path) -> subprocess.Popen:
     cfg = tmp / "bench.toml"
-    cfg.write_text(f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n[service]\nqueue_size = 1\n')
+    cfg.write_text(f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n[service]\nqueue_size = 1\n'
+                   '[verify]\ncache = false\n')
     proc = subprocess.Popen([sys.executable, "-m", "placebot.cli.main", "serve", "--config", str(cfg)],
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     sess = _session(f"tcp/127.0.0.1:{port}")
@@ -88,8 +91,9 @@ EXEC_PAIRS = (("plate", "rack-1"), ("martini", "stemware-holder"))
 EXEC_TOP_K = (5, 10)
 
 
-def _execute_bench(repeats: int, tmp: Path) -> dict:
-    """to_first_trajectory_s and per-stage times of execute requests against daemon + cell."""
+def _execute_bench(repeats: int, tmp: Path, cache: bool) -> dict:
+    """to_first_trajectory_s and per-stage times of execute requests against daemon + cell,
+    with the verification cache on or off."""
     from placebot.cli.cell_processes import PlacebotProcess, ask_place, wait_token
     from placebot.cli.cell_processes import free_port as fp
     from placebot.service.config import ZenohSettings
@@ -99,7 +103,8 @@ def _execute_bench(repeats: int, tmp: Path) -> dict:
     preload = json.dumps([f"{o}:{a}" for o, a in EXEC_PAIRS])
     cfg = tmp / "exec.toml"
     cfg.write_text(f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n[arm]\ndriver = "zenoh"\n'
-                   f'[ranking]\npreload = {preload}\n[planning]\nmax_attempts = 10\n[sim]\nrealtime_factor = 0\n')
+                   f'[ranking]\npreload = {preload}\n[planning]\nmax_attempts = 10\n'
+                   f'[verify]\ncache = {"true" if cache else "false"}\n[sim]\nrealtime_factor = 0\n')
     daemon = PlacebotProcess("the daemon", ["serve", "--config", str(cfg)], tmp / "daemon.log")
     sess = open_session(ZenohSettings(listen=(f"tcp/127.0.0.1:{cport}",), connect=(f"tcp/127.0.0.1:{port}",),
                                       prefix=prefix))
@@ -110,6 +115,8 @@ def _execute_bench(repeats: int, tmp: Path) -> dict:
             for obj, area in EXEC_PAIRS:
                 samples: dict[str, list[float]] = {k: [] for k in ("to_first_trajectory_s", "rank_s", "verify_s",
                                                                    "plan_s", "to_planning_s")}
+                ranks: list[int] = []
+                from_cache: list[int] = []
                 for i in range(repeats):
                     sim = PlacebotProcess("the cell", ["sim", "--config", str(cfg), "--object", obj, "--area", area,
                                                        "--connect", f"tcp/127.0.0.1:{port}",
@@ -125,8 +132,11 @@ def _execute_bench(repeats: int, tmp: Path) -> dict:
                         raise SystemExit(f"execute request failed: {r['error']}")
                     for k in samples:
                         samples[k].append(r["timings_s"][k])
+                    ranks.append(r["chosen"]["rank"])
+                    from_cache.append(r["ranking"]["verified_from_cache"])
                 out[f"{obj}:{area}@top_k={top_k}"] = {
-                    "top_k": top_k, "pair": f"{obj}:{area}", "samples_s": samples,
+                    "top_k": top_k, "pair": f"{obj}:{area}", "samples_s": samples, "ranks_placed": ranks,
+                    "verified_from_cache": from_cache,
                     "median_s": {k: float(np.median(v)) for k, v in samples.items()},
                     "p99_s": {k: float(np.percentile(v, 99)) for k, v in samples.items()}}
         for top_k in EXEC_TOP_K:
@@ -179,7 +189,10 @@ def main() -> int:
             if proc is not None:
                 proc.terminate()
                 proc.wait(timeout=30)
-        execute = _execute_bench(args.execute_repeats, Path(tmp)) if args.execute_repeats > 0 else None
+        execute = None
+        if args.execute_repeats > 0:
+            execute = {"cache_off": _execute_bench(args.execute_repeats, Path(tmp), cache=False),
+                       "cache_on": _execute_bench(args.execute_repeats, Path(tmp), cache=True)}
     all_tp = np.concatenate([raw[p]["to_planning_s"] for p in raw])
     result = {
         "machine": {"platform": platform.platform(), "processor": platform.processor() or platform.machine(),
@@ -203,19 +216,21 @@ def main() -> int:
     tp = result["to_planning_all_pairs_s"]
     print(f"\nall pairs, arrival to planning: median {ms(tp['median'])} ms, p99 {ms(tp['p99'])} ms "
           f"({len(all_tp)} requests); saved {OUT}")
-    if execute is not None:
-        print("\n| execute requests | n | to first trajectory ms (median / p99) | rank ms | verify ms | plan ms |")
-        print("|---|---:|---:|---:|---:|---:|")
-        for key, r in execute.items():
+    for mode, ex in (execute or {}).items():
+        print(f"\n| execute requests, verification cache {mode[6:]} | n | rank placed | to first trajectory ms "
+              "(median / p99) | rank ms | verify ms | plan ms |")
+        print("|---|---:|---:|---:|---:|---:|---:|")
+        for key, r in ex.items():
             if key.startswith("all@"):
                 continue
             m, p = r["median_s"], r["p99_s"]
-            print(f"| {key} | {len(r['samples_s']['rank_s'])} | {ms(m['to_first_trajectory_s'])} / "
-                  f"{ms(p['to_first_trajectory_s'])} | {ms(m['rank_s'])} | {ms(m['verify_s'])} | {ms(m['plan_s'])} |")
+            print(f"| {key} | {len(r['samples_s']['rank_s'])} | {sorted(set(r['ranks_placed']))} | "
+                  f"{ms(m['to_first_trajectory_s'])} / {ms(p['to_first_trajectory_s'])} | {ms(m['rank_s'])} | "
+                  f"{ms(m['verify_s'])} | {ms(m['plan_s'])} |")
         for top_k in EXEC_TOP_K:
-            a = execute[f"all@top_k={top_k}"]["to_first_trajectory_s"]
-            print(f"all pairs, top_k {top_k}: to first trajectory median {ms(a['median'])} ms, p99 {ms(a['p99'])} ms "
-                  f"({a['n']} requests)")
+            a = ex[f"all@top_k={top_k}"]["to_first_trajectory_s"]
+            print(f"all pairs, top_k {top_k}, cache {mode[6:]}: to first trajectory median {ms(a['median'])} ms, "
+                  f"p99 {ms(a['p99'])} ms ({a['n']} requests)")
     return 0
 
 

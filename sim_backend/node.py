@@ -265,6 +265,8 @@ class SimNode:
                 if self._gripper_query is not None:
                     raise CommandError("busy", "the gripper is moving; wait for the reply to its command")
                 g = self.cell.hold(name)
+                grip = self.cell.gripper_state()
+            self._put("gripper", encode_gripper_state(grip))  # the plates are on the object now
             self._reply(query, key, {"grasp": g.name, "width_m": g.width_m})
         except CommandError as exc:
             log.info("hold refused: %s: %s", exc.code, exc.message)

@@ -57,7 +57,9 @@ def test_a_request_is_ranked_and_verified(daemon):
     r = ask(s, prefix, {"request_id": "r-1", "object": "martini", "area": "stemware-holder", "top_k": 6})
     jsonschema.validate(r, PLACE_REPLY_SCHEMA)
     assert r["request_id"] == "r-1" and r["outcome"] == "verified" and r["execution"] is None
-    assert r["ranking"] == {"method": "shared", "scored_by": "the pair's own model", "num_candidates": 532, "cached": True}
+    # the pair is preloaded: scored, and its best 10 verified before READY
+    assert r["ranking"] == {"method": "shared", "scored_by": "the pair's own model", "num_candidates": 532, "cached": True,
+                            "verified_from_cache": 6}
     ranks = [c["rank"] for c in r["candidates"]]
     assert ranks == [1, 2, 3, 4, 5, 6]
     scores = [c["score"] for c in r["candidates"]]
@@ -224,6 +226,15 @@ def test_place_cli_prints_the_reply(daemon):
         bad = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "martini", "--area",
                               "attic", "--config", fh.name, *cfg], capture_output=True, check=False, text=True, env=env, timeout=60)
         assert bad.returncode == 1 and "unknown_area: unknown area 'attic'" in bad.stderr
+        # --plan and --grasp reach the daemon (which has no planner here)
+        plan = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "martini", "--area",
+                               "stemware-holder", "--config", fh.name, *cfg, "--plan", "--grasp", "any"],
+                              capture_output=True, check=False, text=True, env=env, timeout=60)
+        assert plan.returncode == 1 and "planning_unavailable: plan was asked but no motion planner" in plan.stderr
+        grasp = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "martini", "--area",
+                                "stemware-holder", "--config", fh.name, *cfg, "--grasp", "handle"],
+                               capture_output=True, check=False, text=True, env=env, timeout=60)
+        assert grasp.returncode == 1 and "unknown_grasp: object 'martini' has no grasp 'handle'" in grasp.stderr
     finally:
         os.unlink(fh.name)
 

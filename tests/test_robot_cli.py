@@ -70,6 +70,19 @@ def test_plan_text(capsys):
     assert sum(int(line.split()[-1]) for line in out[2:6]) == len(rows)
 
 
+def test_plan_with_a_named_or_any_grasp(capsys):
+    plate = ["plan", "--object", "plate", "--area", "flat", "--area-pose", FLAT_POSE, "--placement", UPRIGHT]
+    assert main(plate) == 3  # lying flat: its own grasp (the rim from the side) cannot
+    assert "placebot: no plan: descent: unreachable" in capsys.readouterr().err
+    assert main([*plate, "--grasp", "any", "--json"]) == 0
+    chosen = json.loads(capsys.readouterr().out)["grasp"]
+    assert chosen.startswith("rim-az") and "-t+" in chosen
+    assert main([*plate, "--grasp", chosen]) == 0
+    assert f"grasp {chosen} at " in capsys.readouterr().out.splitlines()[0]
+    assert main([*plate, "--grasp", "handle"]) == 2
+    assert "placebot: error: object 'plate' has no grasp 'handle'; valid: rim, rim-az000-t+30" in capsys.readouterr().err
+
+
 def test_plan_file_inputs(tmp_path, capsys):
     pose = tmp_path / "flat.json"
     pose.write_text(FLAT_POSE)

@@ -281,6 +281,32 @@ def test_plan_only_with_any_grasp_chooses_one_the_own_grasp_cannot(planning_pipe
     assert again["plan"]["grasp"] == plan["grasp"] and again["chosen"]["candidate"] == reply["chosen"]["candidate"]
 
 
+def test_verifications_are_cached_per_pair_and_equal_fresh_ones(model):
+    cached = PlacePipeline(DaemonConfig(), PairCache(model, 0, 8))
+    first = _serve(cached, object="mug", area="flat", top_k=6)
+    again = _serve(cached, object="mug", area="flat", top_k=8)
+    assert first["ranking"]["verified_from_cache"] == 0 and again["ranking"]["verified_from_cache"] == 6
+    assert [c["verify"] for c in again["candidates"][:6]] == [c["verify"] for c in first["candidates"]]
+    # the same judgement as simulating all eight together without the cache (the rest poses can
+    # differ by ~1e-7 m in other company: placebot.physics.stability)
+    fresh = PlacePipeline(config_from_dict({"verify": {"cache": False}}), PairCache(model, 0, 8))
+    alone = _serve(fresh, object="mug", area="flat", top_k=8)
+    again2 = _serve(fresh, object="mug", area="flat", top_k=8)
+    assert alone["ranking"]["verified_from_cache"] == again2["ranking"]["verified_from_cache"] == 0
+    assert [c["verify"] for c in alone["candidates"]] == [c["verify"] for c in again2["candidates"]]
+    for a, b in zip(alone["candidates"], again["candidates"]):
+        va, vb = a["verify"], b["verify"]
+        assert (va["stable"], va["preferred"]) == (vb["stable"], vb["preferred"])
+        assert abs(va["moved_m"] - vb["moved_m"]) < 1e-5 and abs(va["turned_deg"] - vb["turned_deg"]) < 1e-2
+    # preloading verifies the best verify.preload_top_k
+    pre = PlacePipeline(config_from_dict({"verify": {"preload_top_k": 3}}), PairCache(model, 0, 8))
+    pre.preload("mug:flat")
+    assert _serve(pre, object="mug", area="flat", top_k=5)["ranking"]["verified_from_cache"] == 3
+    with pytest.raises(ServiceConfigError, match=r"^VerifySettings.preload_top_k must be an integer in \[0, 20\], "
+                                                 r"got 30$"):
+        config_from_dict({"verify": {"preload_top_k": 30}})
+
+
 def test_grasp_field_errors(planning_pipeline):
     limits = planning_pipeline.limits
     assert limits.grasps["plate"][0] == "rim" and "rim-az090" in limits.grasps["plate"]

@@ -428,6 +428,9 @@ def test_gripper_commands_and_the_released_object(node):
         truth = ask(sess, keys.sim_ground_truth, b"")
         assert truth["gripper"] == {"width_m": g.width_m, "holding": True, "grasp": "rim-az090"}
         assert truth["outcome"]["state"] == "held"
+        deadline = time.monotonic() + 1.0  # the node publishes the new gripper state at once
+        while not gripper.state().holding and time.monotonic() < deadline:
+            time.sleep(0.01)
         assert gripper.state().holding and gripper.state().width_m == pytest.approx(g.width_m)
         for payload, code, start in ((b'{"grasp": "handle"}', "bad_request", "object 'mug' has no grasp 'handle'; valid: "),
                                      (b'{"grip": "rim"}', "bad_request", 'a hold request must be {"grasp": NAME}'),

@@ -24,6 +24,7 @@ from placebot.geometry.transforms import validate_pose
 from placebot.motion.errors import JointError, PlanningError
 from placebot.motion.limits_config import MotionLimits
 from placebot.motion.planning.config import PlaceConfig
+from placebot.motion.planning.grasp_choice import plan_with_any_grasp
 from placebot.motion.planning.place import PlacePlanner
 from placebot.motion.robot_model import VIPER_S850_READY_Q, RobotModel
 from placebot.shapes.registry import get_shape
@@ -78,6 +79,9 @@ class PlanCommand(Command):
                             help="T_base_area: JSON 4x4 (row-major nested lists) or a .json file")
         parser.add_argument("--placement", required=True, help="T_area_object: JSON 4x4, a rank row, or a .json file")
         parser.add_argument("--q0", default=None, help="current joints [rad], JSON list of 6 (default: the ready pose)")
+        parser.add_argument("--grasp", default=None, metavar="NAME|any",
+                            help="the grasp the object is held in (default: its own; 'placebot shapes grasps OBJECT'), "
+                                 "or 'any': the first of its grasps that can be planned")
         parser.add_argument("--rate-hz", type=float, default=MotionLimits().rate_hz,
                             help="controller rate of the samples [Hz] (default 500)")
         parser.add_argument("--json", action="store_true", help="print the plan as JSON")
@@ -89,8 +93,13 @@ class PlanCommand(Command):
         T_area_object = parse_pose(args.placement, "--placement")
         q0 = VIPER_S850_READY_Q.copy() if args.q0 is None else parse_joints(args.q0, robot)
         config = PlaceConfig(limits=MotionLimits(rate_hz=args.rate_hz))
+        planner = PlacePlanner(robot, config)
+        grasp = None if args.grasp in (None, "any") else obj.grasp_named(args.grasp)
         try:
-            plan = PlacePlanner(robot, config).plan(q0, T_base_area, area, obj, T_area_object)
+            if args.grasp == "any":
+                plan = plan_with_any_grasp(planner, q0, T_base_area, area, obj, T_area_object)
+            else:
+                plan = planner.plan(q0, T_base_area, area, obj, T_area_object, grasp)
         except PlanningError as exc:
             print(f"placebot: no plan: {exc}", file=sys.stderr)
             return EXIT_NO_PLAN
@@ -100,7 +109,7 @@ class PlanCommand(Command):
         d = np.round(plan.insertion_direction, 3).tolist()
         print(f"{obj.name} into {area.name}: {plan.duration_s:.3f} s of motion, planned in "
               f"{plan.planning_time_s * 1e3:.1f} ms ({plan.attempts} attempt(s)); inserted along {d} (area frame), "
-              f"withdrawn {plan.approach_distance_m:.3f} m; grasp {plan.grasp_width_m * 1e3:.1f} mm, "
+              f"withdrawn {plan.approach_distance_m:.3f} m; grasp {plan.grasp_name} at {plan.grasp_width_m * 1e3:.1f} mm, "
               f"release {plan.release_width_m * 1e3:.1f} mm")
         print(f"{'segment':<10}{'kind':<11}{'start s':>9}{'duration s':>12}{'samples':>9}")
         for s in plan.segments:

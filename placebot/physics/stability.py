@@ -6,9 +6,12 @@ rest pose is close to the initial pose (thresholds in :class:`StabilityConfig`).
 
 Placements are simulated in batches: ``batch_size`` copies of the object share one world with
 the area, and collision filtering lets each copy touch only the area, never another copy; each
-placement gets a fresh body (no contact caches carried over), so its motion is the same as
-alone, bit for bit, whatever the batch size (tested). Deterministic: same inputs, same
-outputs.
+placement gets a fresh body (no contact caches carried over). Its motion is then the same as
+alone, bit for bit, for simple shapes (a box, tested); but Bullet's solver stops iterating once
+the residual over all the world's contacts is small, so a placement of a shape with many parts
+can come to rest about 1e-7 m differently in other company (a mug on the flat area, simulated
+alone and among eight: 1.0e-7 m apart), far below every threshold of the judgement.
+Deterministic: the same placements in the same order give the same outputs.
 """
 
 from __future__ import annotations

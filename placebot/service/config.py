@@ -163,13 +163,25 @@ class VerifySettings:
     requests that execute, how many are verified at a time, in rank order, before the
     verified ones of that batch are planned (``batch``; 0: verify all ``top_k`` first). The
     motion starts as soon as one placement is verified and planned, and the placements after
-    it are left unverified (``"verify": null`` in the reply)."""
+    it are left unverified (``"verify": null`` in the reply).
+
+    ``cache``: keep every placement's verification with the pair's scored candidates, so that
+    a later request does not simulate the same candidate again (it works in the area's frame,
+    so the area's pose does not matter; simulated in other company the rest pose could differ
+    by about 1e-7 m, see ``placebot.physics.stability``, far below the judgement's thresholds).
+    ``preload_top_k``: the pairs of ``ranking.preload`` also have their best this many
+    candidates verified before READY (0: none)."""
 
     default: bool = True
     batch: int = 2
+    cache: bool = True
+    preload_top_k: int = 10
 
     def __post_init__(self) -> None:
-        _check_bool(self, "default")
+        _check_bool(self, "default", "cache")
+        if isinstance(self.preload_top_k, bool) or not isinstance(self.preload_top_k, int) \
+                or not 0 <= self.preload_top_k <= 20:
+            raise _err(self, "preload_top_k", "an integer in [0, 20]", self.preload_top_k)
         if isinstance(self.batch, bool) or not isinstance(self.batch, int) or not 0 <= self.batch <= 100:
             raise _err(self, "batch", "an integer in [0, 100]", self.batch)
 

@@ -86,7 +86,7 @@ class Daemon:
         cache = PairCache(model, cfg.ranking.seed, cfg.ranking.cache_pairs)
         self.pipeline = PlacePipeline(cfg, cache, planner, self.arm, self.gripper)
         for pair in cfg.ranking.preload:
-            self.notifier.status(f"scoring {pair}")
+            self.notifier.status(f"scoring and verifying {pair}")
             self._heartbeat = time.monotonic()
             self.pipeline.preload(pair)
         self.worker = Worker(self.pipeline, cfg.service.queue_size, on_change=self.publish_status,

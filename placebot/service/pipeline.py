@@ -105,10 +105,28 @@ class PlacePipeline:
         return np.radians(self.config.planning.start_joints_deg), "start_joints_deg"
 
     def preload(self, pair: str) -> None:
-        """Score ``"object:area"`` into the cache."""
+        """Score ``"object:area"`` into the cache, and verify its best ``verify.preload_top_k``
+        (with ``verify.cache``)."""
         o, _, a = pair.partition(":")
         area, key = self.area_shape(a)
-        self.cache.get(get_shape(o, "object"), area, key)
+        obj = get_shape(o, "object")
+        scored, _ = self.cache.get(obj, area, key)
+        k = self.config.verify.preload_top_k
+        if self.config.verify.cache and k > 0 and len(scored):
+            t = time.perf_counter()
+            checks, _ = self.verify(obj, area, key, scored.top(k))
+            log.info("verified the top %d of %s in %.2f s: %d stable and preferred", len(checks), pair,
+                     time.perf_counter() - t, sum(v.valid for v in checks))
+
+    def verify(self, obj: Shape, area: Shape, area_key: str, ranked: list) -> tuple[list[Verification], int]:
+        """The verification of each of ``ranked``, in order, and how many came from the cache
+        (``verify.cache``); the others are simulated now (in one batch) and kept."""
+        memo = self.cache.verifications(obj.name, area_key) if self.config.verify.cache else {}
+        todo = [r for r in ranked if r.candidate not in memo]
+        fresh = dict(zip((r.candidate for r in todo), verify_stage(obj, area, todo, self.stability)))
+        if self.config.verify.cache:
+            memo.update(fresh)
+        return [memo[r.candidate] if r.candidate in memo else fresh[r.candidate] for r in ranked], len(ranked) - len(todo)
 
     def run(
         self,
@@ -131,9 +149,9 @@ class PlacePipeline:
         finally:
             on_stage(None)
 
-    def _verify_and_plan(self, obj, area, T_base_area, ranked, q, grasps: tuple[Grasp, ...], pair: str, top_k: int,
-                         t_received: float, timings: dict[str, float | None], on_stage: Callable[[str | None], None],
-                         checkpoint: Callable[[], None]):
+    def _verify_and_plan(self, obj, area, area_key, T_base_area, ranked, q, grasps: tuple[Grasp, ...], pair: str,
+                         top_k: int, t_received: float, timings: dict[str, float | None],
+                         on_stage: Callable[[str | None], None], checkpoint: Callable[[], None], cached: list[int]):
         """Verify ``verify.batch`` placements at a time in rank order and plan the verified ones
         of each batch, until one plans: (checks, chosen index, motion, plan attempts)."""
         batch, max_attempts = self.config.verify.batch, self.config.planning.max_attempts
@@ -143,7 +161,8 @@ class PlacePipeline:
         for s in range(0, len(ranked), batch):
             on_stage("verify")
             t = time.perf_counter()
-            checks[s:s + batch] = verify_stage(obj, area, ranked[s:s + batch], self.stability)
+            checks[s:s + batch], n = self.verify(obj, area, area_key, ranked[s:s + batch])
+            cached[0] += n
             timings["verify_s"] += time.perf_counter() - t
             checkpoint()
             valid = [i for i in range(s, min(s + batch, len(ranked))) if checks[i].valid]  # type: ignore[union-attr]
@@ -187,16 +206,18 @@ class PlacePipeline:
 
         on_stage("rank")
         t = time.perf_counter()
-        scored, ranked, cached = rank_stage(self.cache, obj, area, area_key, req.top_k, req.exclude_candidates)
+        scored, ranked, pair_cached = rank_stage(self.cache, obj, area, area_key, req.top_k, req.exclude_candidates)
         timings["rank_s"] = time.perf_counter() - t
         checkpoint()
 
         checks: list[Verification | None] | None = None
+        cached = [0]  # verifications taken from the cache
         lazy = req.plan and req.verify and self.config.verify.batch > 0
         if req.verify and not lazy:
             on_stage("verify")
             t = time.perf_counter()
-            checks = list(verify_stage(obj, area, ranked, self.stability))
+            got, cached[0] = self.verify(obj, area, area_key, ranked)
+            checks = list(got)
             timings["verify_s"] = time.perf_counter() - t
             checkpoint()
         order = eligible(ranked, checks) if not lazy else []
@@ -214,9 +235,9 @@ class PlacePipeline:
             grasps = self.grasps(obj, req)
             q, q_from = self.start_joints(req)
             if lazy:
-                checks, chosen_i, motion, attempts = self._verify_and_plan(obj, area, T_base_area, ranked, q, grasps,
-                                                                           scored.pair, req.top_k, t_received, timings,
-                                                                           on_stage, checkpoint)
+                checks, chosen_i, motion, attempts = self._verify_and_plan(obj, area, area_key, T_base_area, ranked, q,
+                                                                           grasps, scored.pair, req.top_k, t_received,
+                                                                           timings, on_stage, checkpoint, cached)
             else:
                 on_stage("plan")
                 t = time.perf_counter()
@@ -264,7 +285,7 @@ class PlacePipeline:
             "request_id": req.request_id, "object": req.object, "area": req.area,
             "T_base_area": np.asarray(T_base_area).tolist(),
             "ranking": {"method": scored.method, "scored_by": scored.scored_by, "num_candidates": len(scored),
-                        "cached": cached},
+                        "cached": pair_cached, "verified_from_cache": cached[0]},
             "candidates": rows, "chosen": chosen, "outcome": outcome, "plan": plan_reply, "execution": execution,
             "timings_s": timings,
         }

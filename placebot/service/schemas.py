@@ -69,10 +69,13 @@ PLACE_REPLY_SCHEMA: dict[str, Any] = {
         "T_base_area": POSE_SCHEMA,
         "ranking": {
             "type": "object", "additionalProperties": False,
-            "required": ["method", "scored_by", "num_candidates", "cached"],
+            "required": ["method", "scored_by", "num_candidates", "cached", "verified_from_cache"],
             "properties": {"method": {"type": "string"}, "scored_by": {"type": "string"},
                            "num_candidates": {"type": "integer", "minimum": 0},
-                           "cached": {"type": "boolean", "description": "the pair's scored candidates were cached"}},
+                           "cached": {"type": "boolean", "description": "the pair's scored candidates were cached"},
+                           "verified_from_cache": {"type": "integer", "minimum": 0,
+                                                   "description": "verifications taken from the cache (verify.cache) "
+                                                                  "instead of simulated again"}},
         },
         "candidates": {
             "type": "array", "description": "the top_k, best score first",
