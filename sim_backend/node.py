@@ -224,25 +224,37 @@ class SimNode:
             log.exception("trajectory request failed")
             self._reply(query, key, {"trajectory_id": tid} | node_error("fault", f"internal error: {exc}"))
 
-    def _on_gripper(self, query: Any) -> None:
-        key = self.keys.gripper_command
+    def _gripper_free(self) -> None:
+        """Under the lock: refuse a gripper command or a hand-over while shutting down or while
+        the plates move for an earlier command."""
+        if self._refusing:
+            raise CommandError("fault", "the node is shutting down")
+        if self._gripper_query is not None:
+            raise CommandError("busy", "the gripper is moving; wait for the reply to its command")
+
+    def _answer(self, query: Any, key: str, what: str, handle: Any) -> None:
+        """Run ``handle()``; a :class:`CommandError` becomes its node error reply, anything else a
+        ``fault`` reply (logged): the request is answered and the node keeps serving."""
         try:
+            handle()
+        except CommandError as exc:
+            log.info("%s refused: %s: %s", what, exc.code, exc.message)
+            self._reply(query, key, node_error(exc.code, exc.message))
+        except Exception as exc:
+            log.exception("%s failed", what)
+            self._reply(query, key, node_error("fault", f"internal error: {exc}"))
+
+    def _on_gripper(self, query: Any) -> None:
+        def handle() -> None:
             command, width = parse_gripper_command(self._payload(query))
             assert self.cell is not None
             with self._lock:
-                if self._refusing:
-                    raise CommandError("fault", "the node is shutting down")
-                if self._gripper_query is not None:
-                    raise CommandError("busy", "the gripper is moving; wait for the reply to its command")
+                self._gripper_free()
                 self.cell.command_gripper(command, width)
                 self._gripper_query = query  # answered by the sim thread when the plates stop
             log.info("gripper %s to %s", command, "the end" if width is None else f"{width:.4f} m")
-        except CommandError as exc:
-            log.info("gripper command refused: %s: %s", exc.code, exc.message)
-            self._reply(query, key, node_error(exc.code, exc.message))
-        except Exception as exc:
-            log.exception("gripper command failed")
-            self._reply(query, key, node_error("fault", f"internal error: {exc}"))
+
+        self._answer(query, self.keys.gripper_command, "gripper command", handle)
 
     def _on_ground_truth(self, query: Any) -> None:
         try:
@@ -255,25 +267,17 @@ class SimNode:
             query.drop()
 
     def _on_hold(self, query: Any) -> None:
-        key = self.keys.sim_hold
-        try:
+        def handle() -> None:
             name = parse_hold_request(self._payload(query))
             assert self.cell is not None
             with self._lock:
-                if self._refusing:
-                    raise CommandError("fault", "the node is shutting down")
-                if self._gripper_query is not None:
-                    raise CommandError("busy", "the gripper is moving; wait for the reply to its command")
+                self._gripper_free()
                 g = self.cell.hold(name)
                 grip = self.cell.gripper_state()
             self._put("gripper", encode_gripper_state(grip))  # the plates are on the object now
-            self._reply(query, key, {"grasp": g.name, "width_m": g.width_m})
-        except CommandError as exc:
-            log.info("hold refused: %s: %s", exc.code, exc.message)
-            self._reply(query, key, node_error(exc.code, exc.message))
-        except Exception as exc:
-            log.exception("hold failed")
-            self._reply(query, key, node_error("fault", f"internal error: {exc}"))
+            self._reply(query, self.keys.sim_hold, {"grasp": g.name, "width_m": g.width_m})
+
+        self._answer(query, self.keys.sim_hold, "hold", handle)
 
     def _on_stop(self, sample: Any) -> None:
         reason = f"stop on {self.keys.stop}"

@@ -194,3 +194,13 @@ def test_small_run_writes_robot_json_and_md_that_recompute(tmp_path):
     assert "### NENO" in md
     assert (out / "pictures/seso__plate__rack-1.png").stat().st_size > 10_000
     assert (out / "pictures/neno__plate__rack-1.png").is_file()
+
+
+def test_cli_refuses_bad_options(tmp_path, capsys):
+    from placebot.cli.main import main
+
+    assert main(["experiment", "robot", "--models", "seso", "--top-k", "30", "--out", str(tmp_path)]) == 2
+    assert "RobotExperimentConfig.top_k must be an integer in [1, 20], got 30" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as e:
+        main(["experiment", "robot", "--grasps", "best", "--out", str(tmp_path)])
+    assert e.value.code == 2 and "invalid choice: 'best' (choose from 'choose', 'own')" in capsys.readouterr().err
