@@ -58,7 +58,9 @@ def test_a_trajectory_runs_to_its_end(cell):
     out = arm.execute(ramp(np.zeros(6), goal), on_sent=sent.append)
     assert out.state == "done" and sent == [out.trajectory_id] == node.trajectories
     assert 0.3 <= out.duration_s < 1.0
-    assert np.allclose(arm.joint_state().position_rad, goal)
+    # "done" means the joints are at the last waypoint within goal_tolerance_rad (0.01 rad by
+    # default); the joint state read right after it may be the one that showed that, not the last
+    assert np.allclose(arm.joint_state().position_rad, goal, rtol=0.0, atol=1e-3)
 
 
 def test_the_node_refuses_a_trajectory_that_does_not_start_at_the_joints(cell):
