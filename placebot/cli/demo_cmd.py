@@ -132,7 +132,8 @@ class DemoCommand(Command):
               f"turned {o.get('turned_deg', float('nan')):.0f} deg)")
         print(f"  timings: rank {1e3 * (t['rank_s'] or 0):.0f} ms, verify {1e3 * (t['verify_s'] or 0):.0f} ms, "
               f"plan {1e3 * (t['plan_s'] or 0):.0f} ms, to first trajectory {1e3 * (t['to_first_trajectory_s'] or 0):.0f} ms, "
-              f"execution {t['execute_s'] or 0:.1f} s; the request took {wall_s:.1f} s; picture {png}")
+              f"execution {t['execute_s'] or 0:.1f} s; asking, handing over and placing took {wall_s:.1f} s; "
+              f"picture {png}")
         return {"pair": pair, "ok": stable and preferred and reply["outcome"] == "placed", "rank": ch["rank"],
                 "grasp": grasp,
                 "stable": stable, "preferred": preferred, "timings_s": t, "picture": str(png)}
