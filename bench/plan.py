@@ -13,6 +13,11 @@ and reused). Each plan is timed once (wall clock, ``time.perf_counter``); the ti
 that succeed and of those rejected (``PlanningError``: unreachable, colliding) are reported
 apart, as median and p99, along with the scene builds and the share of the motion's segments.
 
+Then the grasp choice (``placebot.motion.planning.grasp_choice``): the same placements planned
+with ``plan_with_any_grasp`` (the planner chooses among all of the object's grasps), and
+placements the object's own grasp cannot carry out: a plate and a martini glass lying on the
+flat area, a bowl upside down on it, turned every 30 degrees about z.
+
 Writes bench/results/plan.json (unless ``--no-save``) and prints a Markdown table.
 """
 
@@ -28,10 +33,11 @@ from pathlib import Path
 import numpy as np
 
 from placebot.candidates.generate import generate_candidates
-from placebot.geometry.transforms import make_pose, rot_z
+from placebot.geometry.transforms import make_pose, rot_x, rot_y, rot_z
 from placebot.io.atomic import write_json_atomic
 from placebot.labels.preferences import preferred
 from placebot.motion.errors import PlanningError
+from placebot.motion.planning.grasp_choice import plan_with_any_grasp
 from placebot.motion.planning.place import PlacePlanner
 from placebot.motion.robot_model import VIPER_S850_READY_Q, RobotModel
 from placebot.ranking import verify_placements
@@ -99,6 +105,7 @@ def main() -> int:
     t0 = time.perf_counter()
     PlacePlanner(robot).scene(get_shape("rack-1", "area"), get_shape("plate", "object"))
     scene_s = time.perf_counter() - t0
+    choice = grasp_choice_bench(planner, pair_placements, args.per_case)
     result = {
         "date": time.strftime("%Y-%m-%d %H:%M"),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
@@ -113,6 +120,7 @@ def main() -> int:
         "attempts": {"median": float(np.median(attempts)), "max": int(np.max(attempts))} if attempts else {},
         "samples_per_plan_median": float(np.median(samples)) if samples else 0.0,
         "goal_ms": 50.0,
+        "grasp_choice": choice,
     }
     if not args.no_save:
         out = Path(__file__).parent / "results"
@@ -130,7 +138,51 @@ def main() -> int:
           f"{result['motion_duration_s']}; attempts {result['attempts']}")
     print(f"per pair: {per_pair}")
     print(f"rejections: {dict(reasons.most_common())}")
+    print("\n| grasp chosen by the planner | n | planned | median ms | p99 ms | max ms | grasps used |")
+    print("|---|---:|---:|---:|---:|---:|---|")
+    for name, r in choice.items():
+        t = r["time"]
+        print(f"| {name} | {t['n']} | {r['planned']} | {t['median_ms']:.1f} | {t['p99_ms']:.1f} | {t['max_ms']:.1f} | "
+              f"{', '.join(f'{k} x{v}' for k, v in list(r['grasps'].items())[:4])} |")
     return 0
+
+
+def grasp_choice_bench(planner: PlacePlanner, pair_placements: dict[str, np.ndarray], per_case: int) -> dict:
+    """Times of ``plan_with_any_grasp`` (wall clock, every plan or rejection) on the study
+    placements (the area turned 0 and 90 degrees) and on placements the own grasp cannot make."""
+    cases: dict[str, list[tuple[object, object, np.ndarray, np.ndarray]]] = {"study placements": [],
+                                                                           "own grasp cannot": []}
+    for yaw in YAWS_DEG[:2]:
+        for pair, placements in pair_placements.items():
+            obj_name, area_name = pair.split(":")
+            obj, area = get_shape(obj_name, "object"), get_shape(area_name, "area")
+            T_base_area = make_pose(rot_z(np.radians(yaw)),
+                                    [AREA_X_M.get(area_name, 0.55), 0.0, AREA_Z_M.get(area_name, 0.0)])
+            cases["study placements"] += [(obj, area, T_base_area, T) for T in placements[:per_case]]
+    flat = get_shape("flat", "area")
+    T_flat = make_pose(t=[0.6, 0.0, 0.03])
+    for name, R, z in (("plate", np.eye(3), 0.0005), ("martini", rot_y(np.pi / 2), None),
+                       ("bowl", rot_x(np.pi), None)):
+        obj = get_shape(name, "object")
+        for yaw in np.radians(np.arange(0.0, 360.0, 30.0)):
+            Rw = rot_z(yaw) @ R
+            lo = (obj.surface.vertices @ Rw.T)[:, 2].min()
+            T = make_pose(Rw, [0.0, 0.0, (z if z is not None else -lo + 0.0005)])
+            cases["own grasp cannot"].append((obj, flat, T_flat, T))
+    out = {}
+    for label, items in cases.items():
+        times, grasps, planned = [], Counter(), 0
+        for obj, area, T_base_area, T in items:
+            t0 = time.perf_counter()
+            try:
+                plan = plan_with_any_grasp(planner, VIPER_S850_READY_Q, T_base_area, area, obj, T)
+                planned += 1
+                grasps[plan.grasp_name] += 1
+            except PlanningError:
+                pass
+            times.append(time.perf_counter() - t0)
+        out[label] = {"time": _stats_ms(times), "planned": planned, "grasps": dict(grasps.most_common())}
+    return out
 
 
 if __name__ == "__main__":

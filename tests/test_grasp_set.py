@@ -27,7 +27,7 @@ from placebot.shapes.registry import OBJECT_NAMES, get_shape
 
 OWN = {"plate": "rim", "mug": "rim", "martini": "stem", "bowl": "rim", "candy-cane": "shaft", "disc": "edge",
        "spoon": "handle", "tuning-fork": "handle"}
-NAME = re.compile(r"^[a-z]+(-az\d{3}(-t[+-]\d{2})?)?$")
+NAME = re.compile(r"^[a-z]+(-s[+-]\d{3})?(-az\d{3}(-t[+-]\d{2})?)?$")
 
 
 @pytest.mark.parametrize("name", OBJECT_NAMES)
@@ -83,6 +83,12 @@ def test_variants_are_the_own_grasp_turned_and_tilted():
     bowl = get_shape("bowl", "object")
     feet = [g for g in bowl.grasps if g.name.startswith("foot")]
     assert feet and all(np.asarray(g.T_object_tcp)[2, 2] > 0.8 for g in feet)
+    # slid up a spoon's handle: the same grasp 4 cm higher; a spoon on its handle is held at its tip
+    spoon = get_shape("spoon", "object")
+    low, high = (np.asarray(spoon.grasp_named(n).T_object_tcp) for n in ("handle", "handle-s+040-az000"))
+    assert np.allclose(high[:3, :3], low[:3, :3]) and np.allclose(high[:3, 3] - low[:3, 3], [0.0, 0.0, 0.04])
+    tip = np.asarray(spoon.grasp_named("tip-az000").T_object_tcp)
+    assert tip[2, 2] == -1.0 and tip[2, 3] > spoon.params["handle_length_m"]
 
 
 def test_line_intervals_and_the_pinched_extent():

@@ -32,7 +32,7 @@ from placebot.cli.cell_processes import (
 )
 from placebot.io.atomic import check_writable_dir, write_json_atomic, write_text_atomic
 
-DEFAULT_PLACEMENTS = ("martini:stemware-holder", "plate:rack-1", "plate:flat")
+DEFAULT_PLACEMENTS = ("martini:stemware-holder", "plate:rack-1", "plate:flat", "spoon:pen-holder")
 
 
 def _config_text(port: int, prefix: str, realtime_factor: float, obj: str, area: str, preload: list[str]) -> str:

@@ -26,6 +26,9 @@ class SimCommand(Command):
                             help="listen here (repeatable), e.g. tcp/127.0.0.1:7448 (default: no listening)")
         parser.add_argument("--object", default=None, help="the held object (sim.object), e.g. martini")
         parser.add_argument("--area", default=None, help="the configured placing area in the cell (sim.area)")
+        parser.add_argument("--grasp", default=None,
+                            help="the grasp the object is held in at start (sim.grasp; default its own; "
+                                 "'placebot shapes grasps OBJECT' lists them)")
         parser.add_argument("--realtime-factor", type=float, default=None,
                             help="sim seconds per wall second (sim.realtime_factor; 0: as fast as possible)")
         parser.add_argument("--picture", default=None, metavar="PNG",
@@ -45,8 +48,10 @@ class SimCommand(Command):
                                 "placebot from the repository, or install it with `pip install -e .`") from exc
 
         setup = load_sim_setup(args.config)
-        changes = {k: v for k, v in (("object", args.object), ("area", args.area),
+        changes = {k: v for k, v in (("object", args.object), ("area", args.area), ("grasp", args.grasp),
                                      ("realtime_factor", args.realtime_factor)) if v is not None}
+        if args.object is not None and args.grasp is None and setup.sim.object != args.object:
+            changes["grasp"] = ""  # a grasp of the file's object is not one of this object's
         if changes:
             setup = setup.with_changes(**changes)
         if args.picture is not None:

@@ -8,8 +8,9 @@ an upside-down bowl in a rack cannot be reached at its rim (the rim is down in t
 can at its foot. The paper pre-computes kinematically feasible grasps; the planner chooses,
 per placement, the first of the set it can carry out (:mod:`placebot.motion.planning.grasp_choice`).
 
-A variant of a grasp ``T_object_tcp`` is ``Rz(azimuth) @ T_object_tcp @ R_axis(tilt)``: the
-tool turned by ``azimuth`` about the object's z axis (the axis of a revolved object: plate,
+A variant of a grasp ``T_object_tcp`` is ``Rz(azimuth) @ Tz(slide) @ T_object_tcp @
+R_axis(tilt)``: the grasp slid by ``slide`` along the object's z axis (up or down a spoon's
+handle, a fork's or a cane's shaft), the tool turned by ``azimuth`` about the object's z axis (the axis of a revolved object: plate,
 bowl, glass, disc) and tilted by ``tilt`` about its own ``x`` (the rim's tangent: the approach
 leans over the rim) or ``y`` axis (the closing direction: the approach leans along a stem or a
 handle), about the point between the fingertips. Its opening is measured on the object: the
@@ -22,7 +23,8 @@ of that extent. A variant that needs more than the gripper's opening, or whose f
 miss the object, or that puts the object into the gripper's body or flange
 (:func:`hits_gripper_body`), is left out. Names: ``<base>`` for the family's own grasp,
 ``<base>-az<deg>`` and ``<base>-az<deg>-t<sign><deg>`` for the variants (e.g. ``rim-az090``,
-``stem-az045-t+30``), in the order azimuth, then tilt.
+``stem-az045-t+30``), with ``-s<sign><mm>`` after the base for a slide (``handle-s+040-az180``),
+in the order slide, azimuth, tilt.
 """
 
 from __future__ import annotations
@@ -60,9 +62,9 @@ EVERY_45_DEG: tuple[float, ...] = tuple(45.0 * k for k in range(8))
 
 @dataclass(frozen=True)
 class GraspFamily:
-    """Variants of the grasp ``base`` (named ``name``): every azimuth in ``azimuths_deg``
-    [deg] about the object's z axis, each with every tilt in ``tilts_deg`` [deg] about the
-    tool's ``tilt_axis``, then backed off by ``back_off_m`` [m] along the approach (the
+    """Variants of the grasp ``base`` (named ``name``): slid by each of ``slides_m`` [m] along
+    the object's z axis, at every azimuth in ``azimuths_deg`` [deg] about it, each with every
+    tilt in ``tilts_deg`` [deg] about the tool's ``tilt_axis``, then backed off by ``back_off_m`` [m] along the approach (the
     fingertips reach that much less past the grasp point: a plate's rim pinched steeply from
     above without the lower finger's tip going down to the table); openings measured with
     ``clearance_m`` [m] to spare."""
@@ -74,6 +76,7 @@ class GraspFamily:
     tilt_axis: str = "x"
     clearance_m: float = 0.01
     back_off_m: float = 0.0
+    slides_m: tuple[float, ...] = (0.0,)
 
     def __post_init__(self) -> None:
         if self.tilt_axis not in TILT_AXES:
@@ -198,7 +201,9 @@ def measured_grasp(parts: Sequence[ConvexPart], T_object_tcp: np.ndarray, name: 
     return Grasp(T_object_tcp=out, width_m=float(width), name=name)
 
 
-def _label(base: str, az: float, tilt: float) -> str:
+def _label(base: str, az: float, tilt: float, slide: float = 0.0) -> str:
+    if slide != 0.0:
+        base = f"{base}-s{'+' if slide > 0 else '-'}{int(round(abs(slide) * 1000)):03d}"
     name = f"{base}-az{int(round(az % 360.0)):03d}"
     return name if tilt == 0.0 else f"{name}-t{'+' if tilt > 0 else '-'}{int(round(abs(tilt))):02d}"
 
@@ -217,13 +222,15 @@ def grasp_set(parts: Sequence[ConvexPart], own: Grasp, families: Sequence[GraspF
         own = measured
     out = [own]
     for fam in families:
-        for az in fam.azimuths_deg:
-            for tilt in fam.tilts_deg:
-                if fam.name == own.name and az % 360.0 == 0.0 and tilt == 0.0:
-                    continue  # the own grasp
-                T = _rot("z", az) @ np.asarray(fam.base, dtype=float) @ _rot(fam.tilt_axis, tilt)
-                T[:3, 3] -= T[:3, 2] * fam.back_off_m
-                g = measured_grasp(parts, T, _label(fam.name, az, tilt), fam.clearance_m)
-                if g is not None:
-                    out.append(g)
+        for slide in fam.slides_m:
+            for az in fam.azimuths_deg:
+                for tilt in fam.tilts_deg:
+                    if fam.name == own.name and slide == 0.0 and az % 360.0 == 0.0 and tilt == 0.0:
+                        continue  # the own grasp
+                    T = _rot("z", az) @ np.asarray(fam.base, dtype=float) @ _rot(fam.tilt_axis, tilt)
+                    T[2, 3] += slide
+                    T[:3, 3] -= T[:3, 2] * fam.back_off_m
+                    g = measured_grasp(parts, T, _label(fam.name, az, tilt, slide), fam.clearance_m)
+                    if g is not None:
+                        out.append(g)
     return tuple(out)

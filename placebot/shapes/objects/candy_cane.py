@@ -86,6 +86,15 @@ def _centreline(p: CandyCaneParams) -> np.ndarray:
     return np.concatenate([[[0.0, 0.0, 0.0]], arc, [tail_end]])
 
 
+def _crook_grasp(p: CandyCaneParams) -> np.ndarray:
+    """The top of the crook pinched from above (the approach along -z, the fingers closing
+    across the bar, along y): the grasp of a cane standing in a pen holder, the crook up."""
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])  # TCP x, y, z
+    T[:3, 3] = (p.crook_radius_m, 0.0, p.shaft_length_m + p.crook_radius_m)
+    return T
+
+
 class CandyCane(ShapeFamily):
     name = "candy-cane"
     kind = "object"
@@ -100,6 +109,10 @@ class CandyCane(ShapeFamily):
         T[:3, :3] = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
         parts = tuple(parts)
+        own = Grasp(T_object_tcp=T, width_m=2 * p.radius_m + p.grasp_clearance_m, name="shaft")
+        families = (GraspFamily("shaft", T, (0.0, 90.0, 180.0, 270.0), (0.0, 30.0, -30.0), "y",
+                                p.grasp_clearance_m, slides_m=(0.0, -0.03, 0.03, 0.05)),
+                    GraspFamily("crook", _crook_grasp(p), (0.0, 180.0), (0.0, 30.0, -30.0), "x", p.grasp_clearance_m))
         return Shape(
             name=self.name,
             kind="object",
@@ -108,8 +121,7 @@ class CandyCane(ShapeFamily):
             frame="z along the straight shaft, origin at the centre of its bottom end; the crook curls "
             "toward +x in the x-z plane",
             density_kg_m3=SUGAR_DENSITY_KG_M3,
-            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=2 * p.radius_m + p.grasp_clearance_m, name="shaft"),
-                             (GraspFamily("shaft", T, (0.0, 90.0, 180.0, 270.0), (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),)),
+            grasps=grasp_set(parts, own, families),
             description=self.description,
         )
 

@@ -71,6 +71,8 @@ class Disc(ShapeFamily):
         T[:3, :3] = np.column_stack([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (p.outer_radius_m - p.grasp_depth_m, 0.0, p.thickness_m / 2)
         parts = tuple(ring)
+        own = Grasp(T_object_tcp=T, width_m=p.thickness_m + p.grasp_clearance_m, name="edge")
+        families = (GraspFamily("edge", T, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0, -60.0), "x", p.grasp_clearance_m),)
         return Shape(
             name=self.name,
             kind="object",
@@ -79,8 +81,7 @@ class Disc(ShapeFamily):
             frame="z is the disc's normal, origin at the centre of the hole on the underside; "
             "the disc spans z in [0, thickness_m]",
             density_kg_m3=POLYCARBONATE_DENSITY_KG_M3,
-            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=p.thickness_m + p.grasp_clearance_m, name="edge"),
-                             (GraspFamily("edge", T, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0, -60.0), "x", p.grasp_clearance_m),)),
+            grasps=grasp_set(parts, own, families),
             description=self.description,
         )
 

@@ -133,6 +133,9 @@ class Mug(ShapeFamily):
         T[:3, :3] = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])  # TCP x, y, z
         T[:3, 3] = (-(p.outer_radius_m - p.wall_thickness_m / 2), 0.0, p.height_m - p.grasp_depth_m)
         parts = (bottom, *wall, *handle)
+        own = Grasp(T_object_tcp=T, width_m=p.wall_thickness_m + p.grasp_clearance_m, name="rim")
+        families = (GraspFamily("rim", T, (0.0, 45.0, 90.0, 270.0, 315.0), (0.0, 30.0, 60.0, -30.0), "x",
+                                p.grasp_clearance_m),)
         return Shape(
             name=self.name,
             kind="object",
@@ -141,8 +144,7 @@ class Mug(ShapeFamily):
             frame="z is the mug's axis, opening toward +z, origin at the centre of the underside; "
             "the handle is on +x in the x-z plane",
             density_kg_m3=CERAMIC_DENSITY_KG_M3,
-            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=p.wall_thickness_m + p.grasp_clearance_m, name="rim"),
-                             (GraspFamily("rim", T, (0.0, 45.0, 90.0, 270.0, 315.0), (0.0, 30.0, 60.0, -30.0), "x", p.grasp_clearance_m),)),
+            grasps=grasp_set(parts, own, families),
             description=self.description,
         )
 

@@ -95,6 +95,20 @@ class SpoonParams:
             )
 
 
+TIP_DEPTH_M = 0.012
+"""A tip grasp pinches the bowl this far [m] in from its far end."""
+
+
+def _tip_grasp(p: SpoonParams) -> np.ndarray:
+    """The bowl's far end pinched from beyond it (the approach along -z, the fingers closing
+    across the bowl's depth, along y): the grasp of a spoon standing on its handle in a pen
+    holder, the bowl up."""
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([[-1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, -1.0]])  # TCP x, y, z
+    T[:3, 3] = (0.0, -p.bowl_depth_m / 2, p.handle_length_m + p.bowl_length_m - TIP_DEPTH_M)
+    return T
+
+
 def _bowl(p: SpoonParams) -> list[ConvexPart]:
     """The bowl's convex pieces in the model frame.
 
@@ -154,6 +168,10 @@ class Spoon(ShapeFamily):
         T = np.eye(4)
         T[:3, :3] = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
+        own = Grasp(T_object_tcp=T, width_m=p.handle_thickness_m + p.grasp_clearance_m, name="handle")
+        families = (GraspFamily("handle", T, (0.0, 180.0), (0.0, 30.0, -30.0), "y",
+                                p.grasp_clearance_m, slides_m=(0.0, 0.04, 0.08)),
+                    GraspFamily("tip", _tip_grasp(p), (0.0, 180.0), (0.0, 30.0, -30.0), "x", p.grasp_clearance_m))
         return Shape(
             name=self.name,
             kind="object",
@@ -162,8 +180,7 @@ class Spoon(ShapeFamily):
             frame="z along the spoon from the handle's end (z=0) to the bowl's tip, x across its width, "
             "the bowl's concave side toward +y",
             density_kg_m3=STAINLESS_DENSITY_KG_M3,
-            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=p.handle_thickness_m + p.grasp_clearance_m, name="handle"),
-                             (GraspFamily("handle", T, (0.0, 180.0), (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),)),
+            grasps=grasp_set(parts, own, families),
             description=self.description,
         )
 

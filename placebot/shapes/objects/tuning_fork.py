@@ -122,6 +122,9 @@ class TuningFork(ShapeFamily):
         T[:3, :3] = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
         parts = (handle, neck, *yoke, *tines)
+        own = Grasp(T_object_tcp=T, width_m=2 * p.handle_radius_m + p.grasp_clearance_m, name="handle")
+        families = (GraspFamily("handle", T, EVERY_45_DEG, (0.0, 30.0, -30.0), "y",
+                                p.grasp_clearance_m, slides_m=(0.0, 0.03, 0.06)),)
         return Shape(
             name=self.name,
             kind="object",
@@ -129,8 +132,7 @@ class TuningFork(ShapeFamily):
             params=asdict(p),
             frame="z along the fork from the handle's end (z=0) to the tines' tips, the tines side by side along x",
             density_kg_m3=STEEL_DENSITY_KG_M3,
-            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=2 * p.handle_radius_m + p.grasp_clearance_m, name="handle"),
-                             (GraspFamily("handle", T, EVERY_45_DEG, (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),)),
+            grasps=grasp_set(parts, own, families),
             description=self.description,
         )
 
