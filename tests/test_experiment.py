@@ -117,6 +117,8 @@ def test_config_refuses_bad_values(tmp_path):
         RobotExperimentConfig(trials=0)
     with pytest.raises(ExperimentError, match=r"^RobotExperimentConfig.grasps 'best' is unknown; valid: 'choose', 'own'$"):
         RobotExperimentConfig(grasps="best")
+    with pytest.raises(ExperimentError, match=r"RobotExperimentConfig.pages must be an integer in \[1, 20\], got 0"):
+        RobotExperimentConfig(pages=0)
     with pytest.raises(ExperimentError, match="repeated pairs"):
         RobotExperimentConfig(pairs=("plate:rack-1", "plate:rack-1"))
     with pytest.raises(DatasetError, match="plate:hook"):

@@ -31,6 +31,8 @@ class ExperimentCommand(Command):
         p.add_argument("--max-attempts", type=int, default=5, help="attempts per trial (default 5)")
         p.add_argument("--top-k", type=int, default=10,
                        help="placements ranked and verified per request (default 10, at most 20)")
+        p.add_argument("--pages", type=int, default=3,
+                       help="when none of the top-k verifies, ask for the next top-k, up to this many pages (default 3)")
         p.add_argument("--grasps", choices=("choose", "own"), default="choose",
                        help="choose: the daemon picks the grasp (a plan-only request), the object is handed over "
                             "in it, then placed (default); own: the object stays in its own grasp")
@@ -45,7 +47,7 @@ class ExperimentCommand(Command):
         models = tuple(m.strip().lower() for m in args.models.split(",") if m.strip())
         cfg = RobotExperimentConfig(pairs=pairs, trials=args.trials, models=models, seed=args.seed,
                                     realtime_factor=args.realtime_factor, max_attempts=args.max_attempts,
-                                    grasps=args.grasps, top_k=args.top_k)
+                                    grasps=args.grasps, top_k=args.top_k, pages=args.pages)
         doc = run_robot_experiment(cfg, args.out, args.data, progress=lambda line: print(line, flush=True))
         for m, avg in doc["summary"]["average"].items():
             r0 = "-" if avg["r0"] is None else f"{avg['r0']:.2f}"

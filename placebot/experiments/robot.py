@@ -28,11 +28,12 @@ the report are the pure modules next to this one):
    Its final scene is saved as ``OUT/pictures/<model>__<pair>.png`` for trial 0.
 4. **Attempts**: an attempt succeeds when the placement was carried out and judged stable
    and preferred by the cell. A failed attempt is followed by the next-ranked eligible
-   placement, in a fresh cell, up to ``max_attempts``, *only if the daemon's protocol lets a
-   request exclude the candidates already tried* (a request field
-   :data:`EXCLUDE_FIELD`, a list of candidate indices); the protocol of today has no such
-   field, so a trial ends after its first failed attempt and its R0 is left unknown (counted
-   in ``failed``). An error reply (no verified placement, planning failed) ends a trial.
+   placement, in a fresh cell, up to ``max_attempts`` (the request field
+   :data:`EXCLUDE_FIELD` leaves the candidates already tried out). Within an attempt, when
+   none of the top_k passes verification (``no_placement``: the daemon says to ask for more),
+   the next top_k are asked for, leaving the first out, up to ``pages`` pages (3 by default:
+   the best 30); nothing moves for those, so they do not count as attempts. Another error
+   reply (planning failed), or ``no_placement`` on the last page, ends a trial.
 5. **Outputs**: ``OUT/robot.json`` (the configuration, every trial with its seed,
    perturbation, attempts with a reply summary and the ground truth, and the summary),
    ``OUT/robot.md`` (Table V's layout, ours beside the paper's), ``OUT/pictures/``, the
@@ -104,8 +105,9 @@ class RobotExperimentConfig:
     default), ``trials`` per pair and model, ``models`` (``seso``, ``neno``), the run
     ``seed``, the cell's ``realtime_factor`` (0: as fast as possible), ``top_k`` per request,
     ``max_attempts`` per trial, the perturbation ``bounds``, ``request_timeout_s`` [s] per
-    request, ``settle_timeout_s`` [s] to wait for the cell's judgement, and ``grasps`` (one of
-    :data:`GRASP_MODES`)."""
+    request, ``settle_timeout_s`` [s] to wait for the cell's judgement, ``grasps`` (one of
+    :data:`GRASP_MODES`), and ``pages``: when none of an attempt's top_k passes verification
+    (``no_placement``), the next top_k are asked for, up to this many pages (1: no more)."""
 
     pairs: tuple[str, ...] = TABLE_V_PAIRS
     trials: int = 5
@@ -118,6 +120,7 @@ class RobotExperimentConfig:
     request_timeout_s: float = 180.0
     settle_timeout_s: float = 30.0
     grasps: str = "choose"
+    pages: int = 3
 
     def __post_init__(self) -> None:
         if not isinstance(self.pairs, tuple) or not self.pairs:
@@ -138,6 +141,7 @@ class RobotExperimentConfig:
         check_int(self, "seed", 0, ExperimentError, maximum=2**32 - 1)
         check_int(self, "top_k", 1, ExperimentError, maximum=20)
         check_int(self, "max_attempts", 1, ExperimentError, maximum=20)
+        check_int(self, "pages", 1, ExperimentError, maximum=20)
         check_nonnegative(self, "realtime_factor", error=ExperimentError)
         check_positive(self, "request_timeout_s", "settle_timeout_s", error=ExperimentError,
                        what="a positive number of seconds")
@@ -250,16 +254,32 @@ def _run_attempt(d: _Daemon, out: Path, cfg: RobotExperimentConfig, pair: Pair, 
                                "top_k": cfg.top_k, "execute": True, "T_base_area": pert.T_base_area.tolist()}
         if exclude:
             req[EXCLUDE_FIELD] = list(exclude)
-        planned = None
-        if cfg.grasps == "choose":
-            planned, reply = place_handing_over(d.session, d.prefix, req, cfg.request_timeout_s, d.proc)
-        else:
-            reply = ask_place(d.session, d.prefix, req, cfg.request_timeout_s, d.proc)
+        skipped: list[int] = []  # candidates of the pages that had no verified placement
+        for page in range(1, cfg.pages + 1):
+            if skipped:
+                req[EXCLUDE_FIELD] = list(exclude) + skipped
+            planned = None
+            if cfg.grasps == "choose":
+                planned, reply = place_handing_over(d.session, d.prefix, req, cfg.request_timeout_s, d.proc)
+            else:
+                reply = ask_place(d.session, d.prefix, req, cfg.request_timeout_s, d.proc)
+            if reply.get("error", {}).get("code") != "no_placement" or page == cfg.pages:
+                break
+            # none of this page's top_k verified: the next top_k, as an operator told "ask for more" would
+            listed = ask_place(d.session, d.prefix, req | {"request_id": f"{tag}-a{number}-page{page}", "verify": False,
+                                                           "execute": False, "plan": False},
+                               cfg.request_timeout_s, d.proc)
+            skipped += [c["candidate"] for c in listed.get("candidates", [])]
         truth = ground_truth(d.session, d.prefix, cfg.settle_timeout_s) if "error" not in reply else {}
     except BaseException:
         sim.stop()
         raise
     rec = attempt_record(number, reply, truth, planned)
+    rec["pages"] = page
+    rec["skipped_candidates"] = skipped
+    if rec["rank"] is not None:  # the reply ranks among the candidates left; every one left out ranked above
+        rec["rank_among_remaining"] = rec["rank"]
+        rec["rank"] += len(exclude) + len(skipped)
     code = sim.stop(60.0)
     if code != 0:  # the attempt's result stands; the cell's exit is recorded, not fatal to the run
         log.warning("%s exited with code %d after its attempt:\n%s", sim.name, code, sim.tail())
