@@ -21,7 +21,7 @@ from placebot.devices.arm import Arm
 from placebot.devices.errors import ArmLostError
 from placebot.devices.gripper import Gripper
 from placebot.physics.config import StabilityConfig
-from placebot.ranking import Verification
+from placebot.ranking import RankedPlacement, Verification
 from placebot.service.config import DaemonConfig
 from placebot.service.errors import RequestError
 from placebot.service.pair_cache import PairCache
@@ -118,7 +118,8 @@ class PlacePipeline:
             log.info("verified the top %d of %s in %.2f s: %d stable and preferred", len(checks), pair,
                      time.perf_counter() - t, sum(v.valid for v in checks))
 
-    def verify(self, obj: Shape, area: Shape, area_key: str, ranked: list) -> tuple[list[Verification], int]:
+    def verify(self, obj: Shape, area: Shape, area_key: str,
+               ranked: list[RankedPlacement]) -> tuple[list[Verification], int]:
         """The verification of each of ``ranked``, in order, and how many came from the cache
         (``verify.cache``); the others are simulated now (in one batch) and kept."""
         memo = self.cache.verifications(obj.name, area_key) if self.config.verify.cache else {}
