@@ -316,7 +316,9 @@ def _trial_line(t: dict, done: int, total: int, wall_s: float) -> str:
     a = t["attempts"][-1] if t["attempts"] else None
     if a is None or not a["placed"]:
         err = (a or {}).get("reply", {}).get("error", {})
-        what = f"not placed ({err.get('code')}: {err.get('message', '')[:120]})"
+        pages = (a or {}).get("pages", 1)
+        after = f" after {pages} pages of candidates" if pages > 1 else ""
+        what = f"not placed{after} ({err.get('code')}: {err.get('message', '')[:120]})"
     else:
         what = (f"rank {a['rank']}: {'stable' if a['stable'] else 'NOT stable'}, "
                 f"{'preferred' if a['preferred'] else 'not preferred'} (moved {100 * (a['moved_m'] or 0):.1f} cm, "
