@@ -83,8 +83,9 @@ def first_call_s() -> tuple[float, float]:
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, NUMBA_CACHE_DIR=cache)
         run = [sys.executable, "-c", FIRST_CALL]
-        cold, warm = (float(subprocess.run(run, env=env, check=True, capture_output=True, text=True).stdout)
-                      for _ in range(2))
+        cold, warm = (
+            float(subprocess.run(run, env=env, check=True, capture_output=True, text=True).stdout) for _ in range(2)
+        )
     return cold, warm
 
 
@@ -95,8 +96,10 @@ def main() -> int:
     args = ap.parse_args()
     cfg = FeatureConfig()
     jit_cold_s, jit_warm_s = first_call_s()
-    print(f"  first featurize call: {jit_cold_s:.2f} s with an empty numba cache, {jit_warm_s:.2f} s cached",
-          file=sys.stderr)
+    print(
+        f"  first featurize call: {jit_cold_s:.2f} s with an empty numba cache, {jit_warm_s:.2f} s cached",
+        file=sys.stderr,
+    )
     rows = []
     for o, a in PAIRS:
         obj, area = get_shape(o, "object"), get_shape(a, "area")
@@ -106,38 +109,64 @@ def main() -> int:
         index = AreaIndex.build(apts, cfg.contact_cell_m)
         fast = featurize(op, apts, poses, cfg, index)
         ref = featurize_reference(op, apts, poses, cfg)
-        same = bool(np.array_equal(fast[:, COUNTS], ref[:, COUNTS]) and np.array_equal(fast == -1, ref == -1)
-                    and np.allclose(fast, ref, rtol=1e-6, atol=1e-5))
+        same = bool(
+            np.array_equal(fast[:, COUNTS], ref[:, COUNTS])
+            and np.array_equal(fast == -1, ref == -1)
+            and np.allclose(fast, ref, rtol=1e-6, atol=1e-5)
+        )
         fast_s = cpu_median(args.repeats, featurize, op, apts, poses, cfg, index)
         ref_s = cpu_median(args.reference_repeats, featurize_reference, op, apts, poses, cfg)
-        rows.append({
-            "pair": f"{o}:{a}", "candidates": len(poses),
-            "rotations": len(np.unique(poses[:, :3, :3].reshape(-1, 9), axis=0)),
-            "reference_cpu_s": ref_s, "reference_per_s": len(poses) / ref_s,
-            "fast_cpu_s": fast_s, "fast_per_s": len(poses) / fast_s, "speedup": ref_s / fast_s,
-            "index_build_cpu_s": index_s, "same_features": same, "bit_identical": bool(np.array_equal(fast, ref)),
-            "max_abs_difference": float(np.abs(fast.astype(np.float64) - ref).max()),
-        })
-        print(f"  {o}:{a}: reference {ref_s:.3f} s, fast {fast_s:.3f} s ({ref_s / fast_s:.1f}x), same: {same}",
-              file=sys.stderr)
-    result = {"date": time.strftime("%Y-%m-%d %H:%M"),
-              "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-                         f"numpy {np.__version__}",
-              "numba": numba.__version__, "repeats": args.repeats, "reference_repeats": args.reference_repeats,
-              "first_call_empty_cache_s": jit_cold_s, "first_call_cached_s": jit_warm_s, "rows": rows}
+        rows.append(
+            {
+                "pair": f"{o}:{a}",
+                "candidates": len(poses),
+                "rotations": len(np.unique(poses[:, :3, :3].reshape(-1, 9), axis=0)),
+                "reference_cpu_s": ref_s,
+                "reference_per_s": len(poses) / ref_s,
+                "fast_cpu_s": fast_s,
+                "fast_per_s": len(poses) / fast_s,
+                "speedup": ref_s / fast_s,
+                "index_build_cpu_s": index_s,
+                "same_features": same,
+                "bit_identical": bool(np.array_equal(fast, ref)),
+                "max_abs_difference": float(np.abs(fast.astype(np.float64) - ref).max()),
+            }
+        )
+        print(
+            f"  {o}:{a}: reference {ref_s:.3f} s, fast {fast_s:.3f} s ({ref_s / fast_s:.1f}x), same: {same}",
+            file=sys.stderr,
+        )
+    result = {
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"numpy {np.__version__}",
+        "numba": numba.__version__,
+        "repeats": args.repeats,
+        "reference_repeats": args.reference_repeats,
+        "first_call_empty_cache_s": jit_cold_s,
+        "first_call_cached_s": jit_warm_s,
+        "rows": rows,
+    }
     out = Path(__file__).parent / "results"
     out.mkdir(exist_ok=True)
     write_json_atomic(out / "features.json", result)
-    print(f"Feature throughput, one core ({result['machine']}, {result['date']}), CPU s, median of "
-          f"{args.repeats} (reference: {args.reference_repeats}):\n")
-    print("| pair | candidates | reference CPU s | reference / s | fast CPU s | fast / s | speed-up "
-          "| index build CPU s |")
+    print(
+        f"Feature throughput, one core ({result['machine']}, {result['date']}), CPU s, median of "
+        f"{args.repeats} (reference: {args.reference_repeats}):\n"
+    )
+    print(
+        "| pair | candidates | reference CPU s | reference / s | fast CPU s | fast / s | speed-up | index build CPU s |"
+    )
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
-        print(f"| {r['pair']} | {r['candidates']} | {r['reference_cpu_s']:.3f} | {r['reference_per_s']:.0f} | "
-              f"{r['fast_cpu_s']:.3f} | {r['fast_per_s']:.0f} | {r['speedup']:.1f} | {r['index_build_cpu_s']:.3f} |")
-    print(f"\nFirst featurize call in a fresh process (wall s): {jit_cold_s:.2f} with an empty numba cache, "
-          f"{jit_warm_s:.2f} with it filled.")
+        print(
+            f"| {r['pair']} | {r['candidates']} | {r['reference_cpu_s']:.3f} | {r['reference_per_s']:.0f} | "
+            f"{r['fast_cpu_s']:.3f} | {r['fast_per_s']:.0f} | {r['speedup']:.1f} | {r['index_build_cpu_s']:.3f} |"
+        )
+    print(
+        f"\nFirst featurize call in a fresh process (wall s): {jit_cold_s:.2f} with an empty numba cache, "
+        f"{jit_warm_s:.2f} with it filled."
+    )
     return 0 if all(r["same_features"] for r in rows) else 1
 
 

@@ -103,20 +103,30 @@ def main() -> int:
     result = {
         "date": time.strftime("%Y-%m-%d %H:%M"),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
-        "poses": args.poses, "seed": args.seed,
+        "poses": args.poses,
+        "seed": args.seed,
         "solve_from_ready": {
-            "median_ms": float(np.median(t_ms)), "p99_ms": float(np.percentile(t_ms, 99)),
-            "max_ms": float(t_ms.max()), "mean_ms": float(t_ms.mean()),
-            "success_rate": ok / args.poses, "failures": failures[:20], "n_failures": len(failures),
+            "median_ms": float(np.median(t_ms)),
+            "p99_ms": float(np.percentile(t_ms, 99)),
+            "max_ms": float(t_ms.max()),
+            "mean_ms": float(t_ms.mean()),
+            "success_rate": ok / args.poses,
+            "failures": failures[:20],
+            "n_failures": len(failures),
         },
         "solve_all_from_drawn_q": {
-            "median_ms": float(np.median(all_ms)), "p99_ms": float(np.percentile(all_ms, 99)),
+            "median_ms": float(np.median(all_ms)),
+            "p99_ms": float(np.percentile(all_ms, 99)),
             "nearest_is_drawn_q_rate": recovered / args.poses,
-            "solutions_mean": float(np.mean(n_solutions)), "solutions_max": int(np.max(n_solutions)),
+            "solutions_mean": float(np.mean(n_solutions)),
+            "solutions_max": int(np.max(n_solutions)),
         },
         "closed_form_batch_us_per_pose": float(min(batch) / args.poses * 1e6),
-        "unreachable": {"poses": args.unreachable, "median_ms": float(np.median(far_ms)),
-                        "p99_ms": float(np.percentile(far_ms, 99))},
+        "unreachable": {
+            "poses": args.unreachable,
+            "median_ms": float(np.median(far_ms)),
+            "p99_ms": float(np.percentile(far_ms, 99)),
+        },
     }
     out = Path(__file__).parent / "results"
     out.mkdir(exist_ok=True)
@@ -125,14 +135,20 @@ def main() -> int:
     print(f"IK ({result['machine']}, {result['date']}), {args.poses} random reachable tcp poses, seed {args.seed}:\n")
     print("| what | median ms | p99 ms | other |")
     print("|---|---:|---:|---|")
-    print(f"| solve, from the ready pose | {s['median_ms']:.3f} | {s['p99_ms']:.3f} | "
-          f"success {100 * s['success_rate']:.2f} % ({s['n_failures']} failures), max {s['max_ms']:.2f} ms |")
-    print(f"| solve_all, from the drawn q | {a['median_ms']:.3f} | {a['p99_ms']:.3f} | "
-          f"nearest = drawn q {100 * a['nearest_is_drawn_q_rate']:.2f} %, solutions mean {a['solutions_mean']:.1f}, "
-          f"max {a['solutions_max']} |")
+    print(
+        f"| solve, from the ready pose | {s['median_ms']:.3f} | {s['p99_ms']:.3f} | "
+        f"success {100 * s['success_rate']:.2f} % ({s['n_failures']} failures), max {s['max_ms']:.2f} ms |"
+    )
+    print(
+        f"| solve_all, from the drawn q | {a['median_ms']:.3f} | {a['p99_ms']:.3f} | "
+        f"nearest = drawn q {100 * a['nearest_is_drawn_q_rate']:.2f} %, solutions mean {a['solutions_mean']:.1f}, "
+        f"max {a['solutions_max']} |"
+    )
     print(f"| closed_form_ik, all poses at once | {result['closed_form_batch_us_per_pose'] / 1e3:.4f} per pose | | |")
-    print(f"| unreachable (1.3 m out), {u['poses']} poses | {u['median_ms']:.1f} | {u['p99_ms']:.1f} | "
-          "UnreachableError after the fallback |")
+    print(
+        f"| unreachable (1.3 m out), {u['poses']} poses | {u['median_ms']:.1f} | {u['p99_ms']:.1f} | "
+        "UnreachableError after the fallback |"
+    )
     return 0
 
 

@@ -26,7 +26,12 @@ from placebot.dataset.pairs import STUDY_PAIRS, Pair
 from placebot.physics.stability import simulate_placements
 from placebot.shapes.registry import get_shape
 
-PAIRS = (Pair("plate", "flat"), Pair("plate", "rack-1"), Pair("spoon", "pen-holder"), Pair("martini", "stemware-holder"))
+PAIRS = (
+    Pair("plate", "flat"),
+    Pair("plate", "rack-1"),
+    Pair("spoon", "pen-holder"),
+    Pair("martini", "stemware-holder"),
+)
 
 
 def throughput() -> list[dict]:
@@ -51,7 +56,10 @@ def throughput() -> list[dict]:
                 "labelled_per_cpu_s": n / (t2 - t0),
             }
         )
-        print(f"  {pair.key}: {n} placements, {n / (t2 - t1):.0f}/s simulated, {n / (t2 - t0):.0f}/s end to end", file=sys.stderr)
+        print(
+            f"  {pair.key}: {n} placements, {n / (t2 - t1):.0f}/s simulated, {n / (t2 - t0):.0f}/s end to end",
+            file=sys.stderr,
+        )
     return rows
 
 
@@ -61,8 +69,13 @@ def full_build() -> dict:
         t0 = time.perf_counter()
         s = build_dataset(d, STUDY_PAIRS, ["train", "test"], seed=0, show_progress=True)
         wall = time.perf_counter() - t0
-        return {"wall_s": wall, "totals": s["totals"], "workers": s["run"]["workers"],
-                "placements_per_cpu_s": s["run"]["placements_per_cpu_s"], "failures": s["failures"]}
+        return {
+            "wall_s": wall,
+            "totals": s["totals"],
+            "workers": s["run"]["workers"],
+            "placements_per_cpu_s": s["run"]["placements_per_cpu_s"],
+            "failures": s["failures"],
+        }
     finally:
         shutil.rmtree(d, ignore_errors=True)
 
@@ -85,12 +98,16 @@ def main() -> int:
     print("| pair | simulated | stable | sim placements / CPU s | labelled / CPU s |")
     print("|---|---:|---:|---:|---:|")
     for r in result["throughput"]:
-        print(f"| {r['pair']} | {r['simulated']} | {r['stable']} | {r['sim_placements_per_cpu_s']:.0f} | {r['labelled_per_cpu_s']:.0f} |")
+        print(
+            f"| {r['pair']} | {r['simulated']} | {r['stable']} | {r['sim_placements_per_cpu_s']:.0f} | {r['labelled_per_cpu_s']:.0f} |"
+        )
     if args.full:
         fb = result["full_build"]
         t = fb["totals"]
-        print(f"\nFull build, 27 pairs x 2 splits, {fb['workers']} workers: {fb['wall_s']:.0f} s wall; "
-              f"{t['collision_free']} of {t['candidates']} collision-free, {t['stable']} stable, {t['valid']} valid.")
+        print(
+            f"\nFull build, 27 pairs x 2 splits, {fb['workers']} workers: {fb['wall_s']:.0f} s wall; "
+            f"{t['collision_free']} of {t['candidates']} collision-free, {t['stable']} stable, {t['valid']} valid."
+        )
     return 0
 
 

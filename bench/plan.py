@@ -53,8 +53,13 @@ def _stats_ms(seconds: list[float]) -> dict[str, float | int]:
     if not seconds:
         return {"n": 0}
     a = 1e3 * np.asarray(seconds)
-    return {"n": len(a), "median_ms": float(np.median(a)), "p99_ms": float(np.percentile(a, 99)),
-            "max_ms": float(a.max()), "min_ms": float(a.min())}
+    return {
+        "n": len(a),
+        "median_ms": float(np.median(a)),
+        "p99_ms": float(np.percentile(a, 99)),
+        "max_ms": float(a.max()),
+        "min_ms": float(a.min()),
+    }
 
 
 def valid_placements(obj_name: str, area_name: str) -> np.ndarray:
@@ -81,8 +86,9 @@ def main() -> int:
         for pair, placements in pair_placements.items():
             obj_name, area_name = pair.split(":")
             obj, area = get_shape(obj_name, "object"), get_shape(area_name, "area")
-            T_base_area = make_pose(rot_z(np.radians(yaw)),
-                                    [AREA_X_M.get(area_name, 0.55), 0.0, AREA_Z_M.get(area_name, 0.0)])
+            T_base_area = make_pose(
+                rot_z(np.radians(yaw)), [AREA_X_M.get(area_name, 0.55), 0.0, AREA_Z_M.get(area_name, 0.0)]
+            )
             counts = per_pair.setdefault(pair, {"valid_placements": len(placements), "planned": 0, "rejected": 0})
             for T in placements[: args.per_case]:
                 fresh = (id(area), id(obj)) not in planner._scenes
@@ -115,8 +121,13 @@ def main() -> int:
         "scene_build_rack1_plate_ms": 1e3 * scene_s,
         "rejection_reasons": dict(reasons.most_common()),
         "per_pair": per_pair,
-        "motion_duration_s": {"median": float(np.median(motion_s)), "min": float(np.min(motion_s)),
-                              "max": float(np.max(motion_s))} if motion_s else {},
+        "motion_duration_s": {
+            "median": float(np.median(motion_s)),
+            "min": float(np.min(motion_s)),
+            "max": float(np.max(motion_s)),
+        }
+        if motion_s
+        else {},
         "attempts": {"median": float(np.median(attempts)), "max": int(np.max(attempts))} if attempts else {},
         "samples_per_plan_median": float(np.median(samples)) if samples else 0.0,
         "goal_ms": 50.0,
@@ -129,40 +140,49 @@ def main() -> int:
     print(f"Place-motion planning ({result['machine']}, {result['date']}), wall clock, one plan per placement:\n")
     print("| plans | n | median ms | p99 ms | max ms |")
     print("|---|---:|---:|---:|---:|")
-    for key, label in (("planned", "planned (scene reused)"), ("rejected", "rejected (scene reused)"),
-                       ("first_plan_of_a_pair_incl_scene_build", "first of a pair (with the scene build)")):
+    for key, label in (
+        ("planned", "planned (scene reused)"),
+        ("rejected", "rejected (scene reused)"),
+        ("first_plan_of_a_pair_incl_scene_build", "first of a pair (with the scene build)"),
+    ):
         r = result[key]
         if r["n"]:
             print(f"| {label} | {r['n']} | {r['median_ms']:.1f} | {r['p99_ms']:.1f} | {r['max_ms']:.1f} |")
-    print(f"\nscene build (rack-1 + plate): {result['scene_build_rack1_plate_ms']:.1f} ms; motion "
-          f"{result['motion_duration_s']}; attempts {result['attempts']}")
+    print(
+        f"\nscene build (rack-1 + plate): {result['scene_build_rack1_plate_ms']:.1f} ms; motion "
+        f"{result['motion_duration_s']}; attempts {result['attempts']}"
+    )
     print(f"per pair: {per_pair}")
     print(f"rejections: {dict(reasons.most_common())}")
     print("\n| grasp chosen by the planner | n | planned | median ms | p99 ms | max ms | grasps used |")
     print("|---|---:|---:|---:|---:|---:|---|")
     for name, r in choice.items():
         t = r["time"]
-        print(f"| {name} | {t['n']} | {r['planned']} | {t['median_ms']:.1f} | {t['p99_ms']:.1f} | {t['max_ms']:.1f} | "
-              f"{', '.join(f'{k} x{v}' for k, v in list(r['grasps'].items())[:4])} |")
+        print(
+            f"| {name} | {t['n']} | {r['planned']} | {t['median_ms']:.1f} | {t['p99_ms']:.1f} | {t['max_ms']:.1f} | "
+            f"{', '.join(f'{k} x{v}' for k, v in list(r['grasps'].items())[:4])} |"
+        )
     return 0
 
 
 def grasp_choice_bench(planner: PlacePlanner, pair_placements: dict[str, np.ndarray], per_case: int) -> dict:
     """Times of ``plan_with_any_grasp`` (wall clock, every plan or rejection) on the study
     placements (the area turned 0 and 90 degrees) and on placements the own grasp cannot make."""
-    cases: dict[str, list[tuple[object, object, np.ndarray, np.ndarray]]] = {"study placements": [],
-                                                                           "own grasp cannot": []}
+    cases: dict[str, list[tuple[object, object, np.ndarray, np.ndarray]]] = {
+        "study placements": [],
+        "own grasp cannot": [],
+    }
     for yaw in YAWS_DEG[:2]:
         for pair, placements in pair_placements.items():
             obj_name, area_name = pair.split(":")
             obj, area = get_shape(obj_name, "object"), get_shape(area_name, "area")
-            T_base_area = make_pose(rot_z(np.radians(yaw)),
-                                    [AREA_X_M.get(area_name, 0.55), 0.0, AREA_Z_M.get(area_name, 0.0)])
+            T_base_area = make_pose(
+                rot_z(np.radians(yaw)), [AREA_X_M.get(area_name, 0.55), 0.0, AREA_Z_M.get(area_name, 0.0)]
+            )
             cases["study placements"] += [(obj, area, T_base_area, T) for T in placements[:per_case]]
     flat = get_shape("flat", "area")
     T_flat = make_pose(t=[0.6, 0.0, 0.03])
-    for name, R, z in (("plate", np.eye(3), 0.0005), ("martini", rot_y(np.pi / 2), None),
-                       ("bowl", rot_x(np.pi), None)):
+    for name, R, z in (("plate", np.eye(3), 0.0005), ("martini", rot_y(np.pi / 2), None), ("bowl", rot_x(np.pi), None)):
         obj = get_shape(name, "object")
         for yaw in np.radians(np.arange(0.0, 360.0, 30.0)):
             Rw = rot_z(yaw) @ R

@@ -54,25 +54,43 @@ def main() -> int:
             continue
         idx = np.flatnonzero(unsettled)
         late = simulate_placements(obj, area, poses[idx], long_cfg)
-        rows.append({"pair": pair.key, "valid": int(valid.sum()), "unsettled_at_cap": int(unsettled.sum()),
-                     "turned_at_cap_deg": np.degrees(res.rotation_rad[idx]).round(2).tolist(),
-                     f"turned_at_{args.long_s:g}s_deg": np.degrees(late.rotation_rad).round(2).tolist(),
-                     f"stable_at_{args.long_s:g}s": late.stable.tolist()})
-    result = {"date": time.strftime("%Y-%m-%d %H:%M"),
-              "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
-              "top_k": args.top_k, "cap_s": cfg.max_time_s, "long_s": args.long_s, "valid": total_valid,
-              "unsettled_at_cap": total_unsettled, "pairs": rows}
+        rows.append(
+            {
+                "pair": pair.key,
+                "valid": int(valid.sum()),
+                "unsettled_at_cap": int(unsettled.sum()),
+                "turned_at_cap_deg": np.degrees(res.rotation_rad[idx]).round(2).tolist(),
+                f"turned_at_{args.long_s:g}s_deg": np.degrees(late.rotation_rad).round(2).tolist(),
+                f"stable_at_{args.long_s:g}s": late.stable.tolist(),
+            }
+        )
+    result = {
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
+        "top_k": args.top_k,
+        "cap_s": cfg.max_time_s,
+        "long_s": args.long_s,
+        "valid": total_valid,
+        "unsettled_at_cap": total_unsettled,
+        "pairs": rows,
+    }
     if not args.no_save:
         write_json_atomic(Path(__file__).parent / "results" / "settling.json", result)
-    print(f"{total_unsettled} of {total_valid} stable and preferred placements (top {args.top_k} of 27 pairs) had not "
-          f"settled at the {cfg.max_time_s:g} s cap:\n")
-    print(f"| pair | valid | not settled | turned at {cfg.max_time_s:g} s [deg] | turned at {args.long_s:g} s [deg] | "
-          f"still stable at {args.long_s:g} s |")
+    print(
+        f"{total_unsettled} of {total_valid} stable and preferred placements (top {args.top_k} of 27 pairs) had not "
+        f"settled at the {cfg.max_time_s:g} s cap:\n"
+    )
+    print(
+        f"| pair | valid | not settled | turned at {cfg.max_time_s:g} s [deg] | turned at {args.long_s:g} s [deg] | "
+        f"still stable at {args.long_s:g} s |"
+    )
     print("|---|---:|---:|---|---|---:|")
     for r in rows:
         t_cap, t_long = r["turned_at_cap_deg"], r[f"turned_at_{args.long_s:g}s_deg"]
-        print(f"| {r['pair']} | {r['valid']} | {r['unsettled_at_cap']} | {min(t_cap):.1f}-{max(t_cap):.1f} | "
-              f"{min(t_long):.1f}-{max(t_long):.1f} | {sum(r[f'stable_at_{args.long_s:g}s'])} |")
+        print(
+            f"| {r['pair']} | {r['valid']} | {r['unsettled_at_cap']} | {min(t_cap):.1f}-{max(t_cap):.1f} | "
+            f"{min(t_long):.1f}-{max(t_long):.1f} | {sum(r[f'stable_at_{args.long_s:g}s'])} |"
+        )
     return 0
 
 

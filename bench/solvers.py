@@ -50,13 +50,27 @@ def main() -> int:
         ref = solve_shared_qp(Xs, ys, C, lam_s, lam_b) if with_ref else None
         fast = solve_shared_fast(Xs, ys, C, lam_s, lam_b, tol=args.tol)
         for res in ([ref] if ref else []) + [fast]:
-            rows.append({"instance": name, "solver": res.solver, "status": res.status, "objective": res.objective,
-                         "relative_gap": res.relative_gap, "iterations": res.iterations, "cpu_s": res.time_s,
-                         "rel_diff_vs_ref": None if ref is None else (res.objective - ref.objective) / abs(ref.objective),
-                         "speedup_vs_ref": None if ref is None else ref.time_s / res.time_s})
-    result = {"date": time.strftime("%Y-%m-%d %H:%M"),
-              "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
-              "C": C, "lam_s": lam_s, "lam_b": lam_b, "rows": rows}
+            rows.append(
+                {
+                    "instance": name,
+                    "solver": res.solver,
+                    "status": res.status,
+                    "objective": res.objective,
+                    "relative_gap": res.relative_gap,
+                    "iterations": res.iterations,
+                    "cpu_s": res.time_s,
+                    "rel_diff_vs_ref": None if ref is None else (res.objective - ref.objective) / abs(ref.objective),
+                    "speedup_vs_ref": None if ref is None else ref.time_s / res.time_s,
+                }
+            )
+    result = {
+        "date": time.strftime("%Y-%m-%d %H:%M"),
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
+        "C": C,
+        "lam_s": lam_s,
+        "lam_b": lam_b,
+        "rows": rows,
+    }
     if args.save:
         out = Path(__file__).parent / "results"
         out.mkdir(exist_ok=True)
@@ -68,8 +82,10 @@ def main() -> int:
         g = "n/a" if w["relative_gap"] is None else f"{w['relative_gap']:.1e}"
         d = "" if w["rel_diff_vs_ref"] is None else f"{w['rel_diff_vs_ref']:+.1e}"
         s = "" if w["speedup_vs_ref"] is None else f"{w['speedup_vs_ref']:.2f}"
-        print(f"| {w['instance']} | {w['solver']} | {w['status']} | {w['objective']:.6f} | {g} | {d} | "
-              f"{w['iterations']} | {w['cpu_s']:.2f} | {s} |")
+        print(
+            f"| {w['instance']} | {w['solver']} | {w['status']} | {w['objective']:.6f} | {g} | {d} | "
+            f"{w['iterations']} | {w['cpu_s']:.2f} | {s} |"
+        )
     return 0
 
 

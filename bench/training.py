@@ -20,7 +20,7 @@ import json
 import os
 import platform
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -48,16 +48,30 @@ def main() -> int:
     t0 = time.perf_counter()
     for p in STUDY_PAIRS:
         train_model(tasks_of(args.data, [p]), "independent", 1, "", tol=1e-3, **HYPER["independent"])
-    rows.append({"method": "independent", "tol": 1e-3, "folds": 27, "wall_s": time.perf_counter() - t0,
-                 "note": "27 per-task SVMs, reused by every fold"})
+    rows.append(
+        {
+            "method": "independent",
+            "tol": 1e-3,
+            "folds": 27,
+            "wall_s": time.perf_counter() - t0,
+            "note": "27 per-task SVMs, reused by every fold",
+        }
+    )
     for method, tol in (("joint", 1e-3), ("shared", 1e-3), ("shared", 1e-5)):
         t0 = time.perf_counter()
         gaps = []
         for p in STUDY_PAIRS:
             m = train_model(tasks_of(args.data, training_pairs("NENO", p)), method, 1, "", tol=tol, **HYPER[method])
             gaps.append(m.solver["relative_gap"])
-        rows.append({"method": method, "tol": tol, "folds": 27, "wall_s": time.perf_counter() - t0,
-                     "max_relative_gap": float(max(gaps))})
+        rows.append(
+            {
+                "method": method,
+                "tol": tol,
+                "folds": 27,
+                "wall_s": time.perf_counter() - t0,
+                "max_relative_gap": float(max(gaps)),
+            }
+        )
         print(rows[-1], flush=True)
     # reference vs fast on one real instance
     tr = training_pairs("NENO", Pair("plate", "rack-1"))[:4]
@@ -75,13 +89,22 @@ def main() -> int:
     t0 = time.perf_counter()
     fast = solve_shared_fast(Xs, ys, h["C"], h["lam_s"], h["lam_b"], tol=1e-6)
     t_fast = time.perf_counter() - t0
-    comp = {"instance": f"{len(Xs)} tasks x 150 x 120 ({', '.join(q.key for q in tr)})", "reference_s": t_ref,
-            "fast_s": t_fast, "ratio": t_ref / t_fast, "reference_objective": ref.objective,
-            "fast_objective": fast.objective, "relative_difference": abs(fast.objective - ref.objective) / abs(ref.objective),
-            "fast_relative_gap": fast.relative_gap}
-    out = {"date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M"),
-           "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
-           "neno": rows, "reference_vs_fast": comp}
+    comp = {
+        "instance": f"{len(Xs)} tasks x 150 x 120 ({', '.join(q.key for q in tr)})",
+        "reference_s": t_ref,
+        "fast_s": t_fast,
+        "ratio": t_ref / t_fast,
+        "reference_objective": ref.objective,
+        "fast_objective": fast.objective,
+        "relative_difference": abs(fast.objective - ref.objective) / abs(ref.objective),
+        "fast_relative_gap": fast.relative_gap,
+    }
+    out = {
+        "date": datetime.now(UTC).strftime("%Y-%m-%d %H:%M"),
+        "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
+        "neno": rows,
+        "reference_vs_fast": comp,
+    }
     print(json.dumps(out, indent=1))
     if args.save:
         Path("bench/results").mkdir(parents=True, exist_ok=True)

@@ -121,8 +121,9 @@ def bench_line(name: str, T_goal: np.ndarray, repeats: int, limits: MotionLimits
     for _ in range(repeats):
         ik_ns[0] = 0
         t0 = time.perf_counter_ns()
-        traj = cartesian_trajectory(viper.T_ABOVE, T_goal, timed_ik, viper.Q_ABOVE, limits,
-                                    q_min=viper.Q_MIN, q_max=viper.Q_MAX, fk_fn=viper.fk)
+        traj = cartesian_trajectory(
+            viper.T_ABOVE, T_goal, timed_ik, viper.Q_ABOVE, limits, q_min=viper.Q_MIN, q_max=viper.Q_MAX, fk_fn=viper.fk
+        )
         total.append(time.perf_counter_ns() - t0)
         ik.append(ik_ns[0])
         t0 = time.perf_counter_ns()
@@ -134,8 +135,11 @@ def bench_line(name: str, T_goal: np.ndarray, repeats: int, limits: MotionLimits
     dev = viper.deviation_from_segment_m(T[:, :3, 3], viper.T_ABOVE[:3, 3], T_goal[:3, 3])
     peak = {
         k: float((np.abs(x) / lim).max())
-        for k, x, lim in (("velocity", s.qd, limits.velocity()), ("acceleration", s.qdd, limits.acceleration()),
-                          ("jerk", s.qddd, limits.jerk()))
+        for k, x, lim in (
+            ("velocity", s.qd, limits.velocity()),
+            ("acceleration", s.qdd, limits.acceleration()),
+            ("jerk", s.qddd, limits.jerk()),
+        )
     }
     return {
         "line": name,
@@ -160,8 +164,10 @@ def main() -> int:
     args = ap.parse_args()
     limits = MotionLimits()
     joint = bench_joint(args.pairs, limits)
-    lines = [bench_line(n, T, args.repeats, limits) for n, T in (("down 10 cm, turn 20 deg", viper.T_BELOW),
-                                                                  ("sideways 10 cm", viper.T_SIDE))]
+    lines = [
+        bench_line(n, T, args.repeats, limits)
+        for n, T in (("down 10 cm, turn 20 deg", viper.T_BELOW), ("sideways 10 cm", viper.T_SIDE))
+    ]
     result = {
         "date": time.strftime("%Y-%m-%d %H:%M"),
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
@@ -175,21 +181,30 @@ def main() -> int:
         out.mkdir(exist_ok=True)
         write_json_atomic(out / "trajectory.json", result)
     print(f"Trajectories ({result['machine']}, Ruckig {result['ruckig']}, {result['date']}), wall clock:\n")
-    print(f"Joint moves, {joint['pairs']} random pairs (motion {joint['motion_duration_s']['min']:.2f}-"
-          f"{joint['motion_duration_s']['max']:.2f} s, median {joint['motion_duration_s']['median']:.2f} s):\n")
+    print(
+        f"Joint moves, {joint['pairs']} random pairs (motion {joint['motion_duration_s']['min']:.2f}-"
+        f"{joint['motion_duration_s']['max']:.2f} s, median {joint['motion_duration_s']['median']:.2f} s):\n"
+    )
     print("| step | median us | p99 us |")
     print("|---|---:|---:|")
-    for key, label in (("ruckig_calculate", "Ruckig.calculate"), ("joint_trajectory_unverified", "joint_trajectory(verify=False)"),
-                       ("joint_trajectory", "joint_trajectory (with the 500 Hz check)")):
+    for key, label in (
+        ("ruckig_calculate", "Ruckig.calculate"),
+        ("joint_trajectory_unverified", "joint_trajectory(verify=False)"),
+        ("joint_trajectory", "joint_trajectory (with the 500 Hz check)"),
+    ):
         print(f"| {label} | {joint[key]['median_us']:.1f} | {joint[key]['p99_us']:.1f} |")
     print("\nCartesian lines (median of the runs; ms):\n")
-    print("| line | IK samples | total ms | IK ms | path timing ms | motion s | joint-space s | max deviation mm | peak v / a / j |")
+    print(
+        "| line | IK samples | total ms | IK ms | path timing ms | motion s | joint-space s | max deviation mm | peak v / a / j |"
+    )
     print("|---|---:|---:|---:|---:|---:|---:|---:|---|")
     for r in lines:
         p = r["peak_fraction_of_limit"]
-        print(f"| {r['line']} | {r['ik_samples']} | {r['total']['median_us'] / 1e3:.1f} | {r['ik']['median_us'] / 1e3:.1f} | "
-              f"{r['path_timing']['median_us'] / 1e3:.1f} | {r['motion_duration_s']:.3f} | {r['joint_space_duration_s']:.3f} | "
-              f"{r['max_deviation_m'] * 1e3:.1e} | {p['velocity']:.2f} / {p['acceleration']:.2f} / {p['jerk']:.2f} |")
+        print(
+            f"| {r['line']} | {r['ik_samples']} | {r['total']['median_us'] / 1e3:.1f} | {r['ik']['median_us'] / 1e3:.1f} | "
+            f"{r['path_timing']['median_us'] / 1e3:.1f} | {r['motion_duration_s']:.3f} | {r['joint_space_duration_s']:.3f} | "
+            f"{r['max_deviation_m'] * 1e3:.1e} | {p['velocity']:.2f} / {p['acceleration']:.2f} / {p['jerk']:.2f} |"
+        )
     return 0
 
 

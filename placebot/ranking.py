@@ -35,8 +35,12 @@ class RankedPlacement:
     T_area_object: np.ndarray  # (4,4) the object's model frame in the area's model frame
 
     def to_json(self) -> dict:
-        return {"rank": self.rank, "candidate": self.candidate, "score": self.score,
-                "T_area_object": self.T_area_object.tolist()}
+        return {
+            "rank": self.rank,
+            "candidate": self.candidate,
+            "score": self.score,
+            "T_area_object": self.T_area_object.tolist(),
+        }
 
 
 @dataclass(frozen=True)
@@ -55,8 +59,12 @@ class Verification:
         return self.stable and self.preferred
 
     def to_json(self) -> dict:
-        return {"stable": self.stable, "preferred": self.preferred, "moved_m": self.moved_m,
-                "turned_deg": self.turned_deg}
+        return {
+            "stable": self.stable,
+            "preferred": self.preferred,
+            "moved_m": self.moved_m,
+            "turned_deg": self.turned_deg,
+        }
 
 
 def scored_by(model: PlacementModel, pair: str) -> str:
@@ -92,8 +100,10 @@ class ScoredCandidates:
         """The ``k`` best candidates (fewer when the pair has fewer), best first."""
         if isinstance(k, bool) or not isinstance(k, (int, np.integer)) or k < 1:
             raise LearningError(f"the number of placements to rank must be an integer >= 1, got {k!r}")
-        return [RankedPlacement(rank=r + 1, candidate=int(i), score=float(self.scores[i]), T_area_object=self.poses[i])
-                for r, i in enumerate(self.order[: int(k)])]
+        return [
+            RankedPlacement(rank=r + 1, candidate=int(i), score=float(self.scores[i]), T_area_object=self.poses[i])
+            for r, i in enumerate(self.order[: int(k)])
+        ]
 
 
 def score_candidates(
@@ -117,9 +127,17 @@ def score_candidates(
         scores = np.zeros(0)
     order = np.argsort(-scores, kind="stable")
     t2 = time.perf_counter()
-    return ScoredCandidates(obj=obj, area=area, poses=cands.poses, scores=scores, order=order, method=model.method,
-                            scored_by=scored_by(model, pair), seed=int(seed),
-                            timings_s={"candidates_s": t1 - t0, "features_and_scores_s": t2 - t1})
+    return ScoredCandidates(
+        obj=obj,
+        area=area,
+        poses=cands.poses,
+        scores=scores,
+        order=order,
+        method=model.method,
+        scored_by=scored_by(model, pair),
+        seed=int(seed),
+        timings_s={"candidates_s": t1 - t0, "features_and_scores_s": t2 - t1},
+    )
 
 
 def verify_placements(
@@ -134,5 +152,7 @@ def verify_placements(
         return []
     res = simulate_placements(obj, area, poses, config)
     pref = preferred(obj, area, res.rest_poses)
-    return [Verification(stable=bool(st), preferred=bool(pf), moved_m=float(tr), turned_deg=float(np.degrees(ro)))
-            for st, pf, tr, ro in zip(res.stable, pref, res.translation_m, res.rotation_rad)]
+    return [
+        Verification(stable=bool(st), preferred=bool(pf), moved_m=float(tr), turned_deg=float(np.degrees(ro)))
+        for st, pf, tr, ro in zip(res.stable, pref, res.translation_m, res.rotation_rad)
+    ]

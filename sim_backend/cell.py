@@ -115,8 +115,14 @@ def table_shape(size_m: tuple[float, ...], center_m: tuple[float, ...], height_m
     cx, cy = center_m
     sx, sy = size_m
     part = box_between((cx - sx / 2, cy - sy / 2, -height_m), (cx + sx / 2, cy + sy / 2, 0.0), "table")
-    return Shape(name="table", kind="area", parts=(part,), params={"size_m": list(size_m), "center_m": list(center_m),
-                 "height_m": height_m}, frame="the robot's base frame; the top at z = 0", source="sim")
+    return Shape(
+        name="table",
+        kind="area",
+        parts=(part,),
+        params={"size_m": list(size_m), "center_m": list(center_m), "height_m": height_m},
+        frame="the robot's base frame; the top at z = 0",
+        source="sim",
+    )
 
 
 class SimCell:
@@ -124,11 +130,19 @@ class SimCell:
     (4,4). ``area_name`` is the configured name reported in the ground truth (the shape's by
     default)."""
 
-    def __init__(self, config: SimConfig, obj: Shape, area: Shape, T_base_area: np.ndarray,
-                 area_name: str | None = None, urdf_path: str | None = None) -> None:
+    def __init__(
+        self,
+        config: SimConfig,
+        obj: Shape,
+        area: Shape,
+        T_base_area: np.ndarray,
+        area_name: str | None = None,
+        urdf_path: str | None = None,
+    ) -> None:
         if obj.kind != "object" or obj.grasp is None:
-            raise CellError(f"the cell holds an object at its grasp; {obj.kind} {obj.name!r} has no grasp "
-                            "(use a database object)")
+            raise CellError(
+                f"the cell holds an object at its grasp; {obj.kind} {obj.name!r} has no grasp (use a database object)"
+            )
         try:
             self.held_grasp: Grasp = obj.grasp_named(config.grasp) if config.grasp else obj.grasp
         except ShapeError as exc:
@@ -154,8 +168,9 @@ class SimCell:
         cid, cfg = self.world.cid, self.config
         self.table = self.world.add_static(table_shape(cfg.table_size_m, cfg.table_center_m, cfg.table_height_m))
         plane = pb.createCollisionShape(pb.GEOM_PLANE, physicsClientId=cid)
-        self.floor_uid = pb.createMultiBody(0.0, plane, basePosition=[0.0, 0.0, -cfg.table_height_m],
-                                            physicsClientId=cid)
+        self.floor_uid = pb.createMultiBody(
+            0.0, plane, basePosition=[0.0, 0.0, -cfg.table_height_m], physicsClientId=cid
+        )
         self.area_body = self.world.add_static(self.area, self.T_base_area)
         path = str(urdf_path or default_urdf_path())
         self.robot = pb.loadURDF(path, useFixedBase=True, flags=pb.URDF_USE_INERTIA_FROM_FILE, physicsClientId=cid)
@@ -172,8 +187,10 @@ class SimCell:
         need = VIPER_S850_JOINT_NAMES + FINGER_JOINTS
         missing = [n for n in need if n not in joints]
         if missing or TCP_LINK not in links:
-            raise CellError(f"{path!r} lacks {choices(missing + ([] if TCP_LINK in links else [TCP_LINK]))}; the cell "
-                            f"needs the joints {choices(need)} and the link {TCP_LINK!r}")
+            raise CellError(
+                f"{path!r} lacks {choices(missing + ([] if TCP_LINK in links else [TCP_LINK]))}; the cell "
+                f"needs the joints {choices(need)} and the link {TCP_LINK!r}"
+            )
         self.joint_names = VIPER_S850_JOINT_NAMES
         self._arm = [joints[n] for n in VIPER_S850_JOINT_NAMES]
         self._fingers = [joints[n] for n in FINGER_JOINTS]
@@ -183,9 +200,12 @@ class SimCell:
         self._gripper_links = [links[n] for n in GRIPPER_LINKS if n in links]
         self._arm_links = [-1] + [j for n, j in links.items() if n not in GRIPPER_LINKS]
         self._all_links = [-1] + list(links.values())
-        self.limits = JointLimits(VIPER_S850_JOINT_NAMES, tuple(info[n][8] for n in VIPER_S850_JOINT_NAMES),
-                                  tuple(info[n][9] for n in VIPER_S850_JOINT_NAMES),
-                                  tuple(info[n][11] for n in VIPER_S850_JOINT_NAMES))
+        self.limits = JointLimits(
+            VIPER_S850_JOINT_NAMES,
+            tuple(info[n][8] for n in VIPER_S850_JOINT_NAMES),
+            tuple(info[n][9] for n in VIPER_S850_JOINT_NAMES),
+            tuple(info[n][11] for n in VIPER_S850_JOINT_NAMES),
+        )
         self.max_opening_m = 2.0 * float(info[FINGER_JOINTS[0]][9])
         self._decel = MotionLimits().acceleration()
         try:
@@ -194,8 +214,10 @@ class SimCell:
             raise CellError(str(exc)) from exc
         grasp = self.held_grasp
         if grasp.width_m > self.max_opening_m:
-            raise CellError(f"object {self.obj.name!r} needs a {grasp.width_m:.3f} m opening; the gripper opens "
-                            f"{self.max_opening_m:.3f} m")
+            raise CellError(
+                f"object {self.obj.name!r} needs a {grasp.width_m:.3f} m opening; the gripper opens "
+                f"{self.max_opening_m:.3f} m"
+            )
         for j, q in zip(self._arm, q0):
             pb.resetJointState(self.robot, j, float(q), 0.0, physicsClientId=cid)
         for j in self._fingers:
@@ -214,8 +236,9 @@ class SimCell:
         self._pending: list[TrajectoryEvent] = []
         for other, what in ((self.area_body.uid, "the area"), (self.table.uid, "the table")):
             if pb.getClosestPoints(self.object_body.uid, other, 0.0, physicsClientId=cid):
-                log.warning("the held %s touches %s at the start; move the area or the initial joints",
-                            self.obj.name, what)
+                log.warning(
+                    "the held %s touches %s at the start; move the area or the initial joints", self.obj.name, what
+                )
 
     @property
     def client_id(self) -> int:
@@ -243,10 +266,18 @@ class SimCell:
         T_w_obj_com = _pose(*pb.getBasePositionAndOrientation(self.object_body.uid, physicsClientId=cid))
         T = invert(T_w_tcp_com) @ T_w_obj_com
         self._constraint = pb.createConstraint(
-            self.robot, self._tcp, self.object_body.uid, -1, pb.JOINT_FIXED, [0.0, 0.0, 0.0],
-            parentFramePosition=T[:3, 3].tolist(), childFramePosition=[0.0, 0.0, 0.0],
-            parentFrameOrientation=quat_from_matrix(T[:3, :3]).tolist(), childFrameOrientation=[0.0, 0.0, 0.0, 1.0],
-            physicsClientId=cid)
+            self.robot,
+            self._tcp,
+            self.object_body.uid,
+            -1,
+            pb.JOINT_FIXED,
+            [0.0, 0.0, 0.0],
+            parentFramePosition=T[:3, 3].tolist(),
+            childFramePosition=[0.0, 0.0, 0.0],
+            parentFrameOrientation=quat_from_matrix(T[:3, :3]).tolist(),
+            childFrameOrientation=[0.0, 0.0, 0.0, 1.0],
+            physicsClientId=cid,
+        )
         pb.changeConstraint(self._constraint, maxForce=CONSTRAINT_MAX_FORCE_N, physicsClientId=cid)
         for link in self._all_links:
             pb.setCollisionFilterPair(self.robot, self.object_body.uid, link, -1, 0, physicsClientId=cid)
@@ -257,8 +288,9 @@ class SimCell:
             pb.removeConstraint(self._constraint, physicsClientId=cid)
             self._constraint = None
         for link in self._arm_links:
-            touching = pb.getClosestPoints(self.robot, self.object_body.uid, 0.001, linkIndexA=link,
-                                           physicsClientId=cid)
+            touching = pb.getClosestPoints(
+                self.robot, self.object_body.uid, 0.001, linkIndexA=link, physicsClientId=cid
+            )
             if not touching:
                 pb.setCollisionFilterPair(self.robot, self.object_body.uid, link, -1, 1, physicsClientId=cid)
 
@@ -294,8 +326,11 @@ class SimCell:
         except ShapeError as exc:
             raise CommandError("bad_request", str(exc)) from exc
         if grasp.width_m > self.max_opening_m:
-            raise CommandError("bad_request", f"grasp {grasp.name!r} needs a {grasp.width_m:.3f} m opening; the "
-                                              f"gripper opens {self.max_opening_m:.3f} m")
+            raise CommandError(
+                "bad_request",
+                f"grasp {grasp.name!r} needs a {grasp.width_m:.3f} m opening; the "
+                f"gripper opens {self.max_opening_m:.3f} m",
+            )
         cid = self.world.cid
         if self._constraint is not None:
             pb.removeConstraint(self._constraint, physicsClientId=cid)
@@ -348,8 +383,9 @@ class SimCell:
         if isinstance(width_m, bool) or not isinstance(width_m, (int, float)) or not math.isfinite(width_m):
             raise CommandError("bad_request", f"gripper width_m must be a number of metres or null, got {width_m!r}")
         if not 0.0 <= width_m <= self.max_opening_m:
-            raise CommandError("out_of_limits",
-                               f"gripper width_m {width_m} m is outside [0, {self.max_opening_m:.3f}] m")
+            raise CommandError(
+                "out_of_limits", f"gripper width_m {width_m} m is outside [0, {self.max_opening_m:.3f}] m"
+            )
         self.gripper.command(float(width_m))
 
     # --- stepping -----------------------------------------------------------------------------
@@ -364,16 +400,28 @@ class SimCell:
             q_cmd, v_cmd = self._target.q_start_rad, self._target.velocity_rad_s
         else:
             q_cmd, v_cmd = self._hold_q, np.zeros(6)
-        pb.setJointMotorControlArray(self.robot, self._arm, pb.POSITION_CONTROL, targetPositions=q_cmd.tolist(),
-                                     targetVelocities=v_cmd.tolist(), forces=self._arm_forces,
-                                     positionGains=[POSITION_GAIN] * 6, velocityGains=[VELOCITY_GAIN] * 6,
-                                     physicsClientId=cid)
+        pb.setJointMotorControlArray(
+            self.robot,
+            self._arm,
+            pb.POSITION_CONTROL,
+            targetPositions=q_cmd.tolist(),
+            targetVelocities=v_cmd.tolist(),
+            forces=self._arm_forces,
+            positionGains=[POSITION_GAIN] * 6,
+            velocityGains=[VELOCITY_GAIN] * 6,
+            physicsClientId=cid,
+        )
         g = self.gripper
         closing = g.moving and g.target_m < g.width_m and not g.holding
         gev = g.advance(self.dt, self._graspable_width() if closing else None)
-        pb.setJointMotorControlArray(self.robot, self._fingers, pb.POSITION_CONTROL,
-                                     targetPositions=[g.width_m / 2.0] * 2, forces=self._finger_forces,
-                                     physicsClientId=cid)
+        pb.setJointMotorControlArray(
+            self.robot,
+            self._fingers,
+            pb.POSITION_CONTROL,
+            targetPositions=[g.width_m / 2.0] * 2,
+            forces=self._finger_forces,
+            physicsClientId=cid,
+        )
         pb.stepSimulation(physicsClientId=cid)
         self.time_s += self.dt
         js = pb.getJointStates(self.robot, self._arm, physicsClientId=cid)
@@ -397,9 +445,14 @@ class SimCell:
             events.object_settled = self.watcher.update(self.time_s, self.T_base_object(), v, w)
             if events.object_settled:
                 o = self.watcher.outcome
-                log.info("the %s settled: moved %.3f m, turned %.1f deg: %s, %s", self.obj.name, o.moved_m,
-                         o.turned_deg, "stable" if o.stable else "unstable",
-                         "preferred" if o.preferred else "not preferred")
+                log.info(
+                    "the %s settled: moved %.3f m, turned %.1f deg: %s, %s",
+                    self.obj.name,
+                    o.moved_m,
+                    o.turned_deg,
+                    "stable" if o.stable else "unstable",
+                    "preferred" if o.preferred else "not preferred",
+                )
         return events
 
     def _end(self, f: TrajectoryFollower, state: str, message: str = "") -> TrajectoryEvent:
@@ -415,8 +468,12 @@ class SimCell:
         lag = np.abs(self.q - self._target.q_end_rad)
         if lag.max() > cfg.max_following_error_rad:
             j = int(np.argmax(lag))
-            return self._end(f, "failed", f"following error: joint {self.joint_names[j]!r} is {lag[j]:.3f} rad from "
-                                          f"its target (at most {cfg.max_following_error_rad} rad): blocked or stalled")
+            return self._end(
+                f,
+                "failed",
+                f"following error: joint {self.joint_names[j]!r} is {lag[j]:.3f} rad from "
+                f"its target (at most {cfg.max_following_error_rad} rad): blocked or stalled",
+            )
         if f.stopping and (f.halted or f.finished):
             self._hold_q = self._target.q_end_rad.copy()
             return self._end(f, "stopped", f.stop_reason)
@@ -428,9 +485,13 @@ class SimCell:
             if off <= cfg.goal_tolerance_rad:
                 return self._end(f, "done")
             if self.time_s - self._finished_s > cfg.goal_timeout_s:
-                return self._end(f, "failed", f"the joints are {off:.4f} rad from the last waypoint "
-                                              f"{cfg.goal_timeout_s} s after its time (at most "
-                                              f"{cfg.goal_tolerance_rad} rad)")
+                return self._end(
+                    f,
+                    "failed",
+                    f"the joints are {off:.4f} rad from the last waypoint "
+                    f"{cfg.goal_timeout_s} s after its time (at most "
+                    f"{cfg.goal_tolerance_rad} rad)",
+                )
         return None
 
     def run(self, duration_s: float) -> list[StepEvents]:
@@ -440,8 +501,14 @@ class SimCell:
     # --- state ----------------------------------------------------------------------------------
     def joint_state(self) -> JointState:
         f = self.follower
-        return JointState(self.time_s, self.joint_names, self.q.copy(), self.qd.copy(), f is not None,
-                          None if f is None else f.trajectory_id)
+        return JointState(
+            self.time_s,
+            self.joint_names,
+            self.q.copy(),
+            self.qd.copy(),
+            f is not None,
+            None if f is None else f.trajectory_id,
+        )
 
     def gripper_state(self) -> GripperState:
         g = self.gripper
@@ -461,9 +528,18 @@ class SimCell:
         base frame, the object in the area's frame, the gripper, and the judgement."""
         T = self.T_base_object()
         g = self.gripper
-        return {"stamp_s": self.time_s, "T_base_object": T.tolist(), "T_base_area": self.T_base_area.tolist(),
-                "T_area_object": (invert(self.T_base_area) @ T).tolist(), "object": self.obj.name,
-                "area": self.area_name, "area_shape": self.area.name,
-                "gripper": {"width_m": g.width_m, "holding": g.holding,
-                            "grasp": self.held_grasp.name if g.holding else None},
-                "outcome": self.outcome.to_json()}
+        return {
+            "stamp_s": self.time_s,
+            "T_base_object": T.tolist(),
+            "T_base_area": self.T_base_area.tolist(),
+            "T_area_object": (invert(self.T_base_area) @ T).tolist(),
+            "object": self.obj.name,
+            "area": self.area_name,
+            "area_shape": self.area.name,
+            "gripper": {
+                "width_m": g.width_m,
+                "holding": g.holding,
+                "grasp": self.held_grasp.name if g.holding else None,
+            },
+            "outcome": self.outcome.to_json(),
+        }

@@ -47,8 +47,11 @@ SIM_SECTION = "sim"
 
 def _numbers(obj: object, name: str, n: int) -> tuple[float, ...]:
     v = getattr(obj, name)
-    if (not isinstance(v, (list, tuple)) or len(v) != n
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+    if (
+        not isinstance(v, (list, tuple))
+        or len(v) != n
+        or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+    ):
         raise SimConfigError(f"{type(obj).__name__}.{name} must be a list of {n} numbers, got {v!r}")
     if not all(math.isfinite(x) for x in v):
         raise SimConfigError(f"{type(obj).__name__}.{name} has non-finite entries (NaN or inf): {list(v)!r}")
@@ -59,8 +62,9 @@ def _rate(obj: object, name: str, minimum_hz: float, maximum_hz: float) -> None:
     v = getattr(obj, name)
     ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and minimum_hz <= v <= maximum_hz
     if not ok:
-        raise SimConfigError(f"{type(obj).__name__}.{name} must be a rate in [{minimum_hz:g}, {maximum_hz:g}] Hz, "
-                             f"got {v!r}")
+        raise SimConfigError(
+            f"{type(obj).__name__}.{name} must be a rate in [{minimum_hz:g}, {maximum_hz:g}] Hz, got {v!r}"
+        )
 
 
 @dataclass(frozen=True)
@@ -121,8 +125,9 @@ class SimConfig:
     def __post_init__(self) -> None:
         check_nonnegative(self, "realtime_factor", error=SimConfigError)
         if self.realtime_factor > 1000:
-            raise SimConfigError(f"SimConfig.realtime_factor must be in [0, 1000] (0: as fast as possible), "
-                                 f"got {self.realtime_factor!r}")
+            raise SimConfigError(
+                f"SimConfig.realtime_factor must be in [0, 1000] (0: as fast as possible), got {self.realtime_factor!r}"
+            )
         _rate(self, "physics_rate_hz", 240.0, 2000.0)
         _rate(self, "joint_state_rate_hz", MIN_JOINT_STATE_RATE_HZ, 1000.0)
         _rate(self, "gripper_state_rate_hz", MIN_STATE_RATE_HZ, 1000.0)
@@ -130,36 +135,57 @@ class SimConfig:
         if not isinstance(self.object, str) or self.object not in OBJECT_NAMES:
             raise SimConfigError(f"SimConfig.object {self.object!r} is unknown; valid: {choices(OBJECT_NAMES)}")
         if not isinstance(self.grasp, str):
-            raise SimConfigError(f"SimConfig.grasp must be a grasp's name (empty: the object's own), got {self.grasp!r}")
+            raise SimConfigError(
+                f"SimConfig.grasp must be a grasp's name (empty: the object's own), got {self.grasp!r}"
+            )
         if self.grasp:
             from placebot.shapes.registry import get_shape
 
             names = get_shape(self.object, "object").grasp_names
             if self.grasp not in names:
-                raise SimConfigError(f"SimConfig.grasp {self.grasp!r} is not a grasp of {self.object!r}; valid: "
-                                     f"{choices(names)} (empty: the object's own)")
+                raise SimConfigError(
+                    f"SimConfig.grasp {self.grasp!r} is not a grasp of {self.object!r}; valid: "
+                    f"{choices(names)} (empty: the object's own)"
+                )
         if not isinstance(self.area, str) or not self.area:
             raise SimConfigError(f"SimConfig.area must be the name of a configured [areas.NAME], got {self.area!r}")
         object.__setattr__(self, "initial_joints_deg", _numbers(self, "initial_joints_deg", 6))
         object.__setattr__(self, "table_size_m", _numbers(self, "table_size_m", 2))
         object.__setattr__(self, "table_center_m", _numbers(self, "table_center_m", 2))
         if min(self.table_size_m) <= 0:
-            raise SimConfigError(f"SimConfig.table_size_m must be two positive lengths [m], "
-                                 f"got {list(self.table_size_m)!r}")
-        check_positive(self, "table_height_m", "stable_translation_m", error=SimConfigError,
-                       what="a positive number of metres")
-        check_positive(self, "gripper_speed_m_s", "settle_speed_m_s", error=SimConfigError,
-                       what="a positive speed [m/s]")
-        check_positive(self, "max_following_error_rad", "goal_tolerance_rad", error=SimConfigError,
-                       what="a positive number of radians")
-        check_positive(self, "settle_angular_speed_rad_s", error=SimConfigError,
-                       what="a positive angular speed [rad/s]")
-        check_positive(self, "goal_timeout_s", "settle_window_s", "settle_min_s", "settle_max_s",
-                       error=SimConfigError, what="a positive number of seconds")
+            raise SimConfigError(
+                f"SimConfig.table_size_m must be two positive lengths [m], got {list(self.table_size_m)!r}"
+            )
+        check_positive(
+            self, "table_height_m", "stable_translation_m", error=SimConfigError, what="a positive number of metres"
+        )
+        check_positive(
+            self, "gripper_speed_m_s", "settle_speed_m_s", error=SimConfigError, what="a positive speed [m/s]"
+        )
+        check_positive(
+            self,
+            "max_following_error_rad",
+            "goal_tolerance_rad",
+            error=SimConfigError,
+            what="a positive number of radians",
+        )
+        check_positive(
+            self, "settle_angular_speed_rad_s", error=SimConfigError, what="a positive angular speed [rad/s]"
+        )
+        check_positive(
+            self,
+            "goal_timeout_s",
+            "settle_window_s",
+            "settle_min_s",
+            "settle_max_s",
+            error=SimConfigError,
+            what="a positive number of seconds",
+        )
         check_positive(self, "stable_rotation_deg", error=SimConfigError, what="a positive number of degrees")
         if self.settle_min_s > self.settle_max_s:
-            raise SimConfigError(f"SimConfig.settle_min_s ({self.settle_min_s}) must not exceed settle_max_s "
-                                 f"({self.settle_max_s})")
+            raise SimConfigError(
+                f"SimConfig.settle_min_s ({self.settle_min_s}) must not exceed settle_max_s ({self.settle_max_s})"
+            )
 
     @property
     def time_step_s(self) -> float:
@@ -177,8 +203,10 @@ class SimSetup:
 
     def __post_init__(self) -> None:
         if self.sim.area not in self.daemon.area_names:
-            raise SimConfigError(f"sim.area {self.sim.area!r} is not a configured placing area; configured: "
-                                 f"{choices(self.daemon.area_names)}")
+            raise SimConfigError(
+                f"sim.area {self.sim.area!r} is not a configured placing area; configured: "
+                f"{choices(self.daemon.area_names)}"
+            )
 
     @property
     def area(self) -> AreaSettings:
@@ -197,8 +225,9 @@ class SimSetup:
         """A copy with some ``[sim]`` keys changed (e.g. ``object="mug"``), validated again."""
         unknown = sorted(set(changes) - {f.name for f in fields(SimConfig)})
         if unknown:
-            raise SimConfigError(f"unknown sim key(s) {choices(unknown)}; valid keys: "
-                                 f"{choices(f.name for f in fields(SimConfig))}")
+            raise SimConfigError(
+                f"unknown sim key(s) {choices(unknown)}; valid keys: {choices(f.name for f in fields(SimConfig))}"
+            )
         return SimSetup(replace(self.sim, **changes), self.daemon)
 
 

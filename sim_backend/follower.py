@@ -37,10 +37,18 @@ def interpolate(trajectory: JointTrajectory, tau_s: float) -> tuple[np.ndarray, 
         dq = Q[i + 1] - Q[i]
         return Q[i] + s * dq, dq / h
     s2, s3 = s * s, s * s * s
-    q = ((2 * s3 - 3 * s2 + 1) * Q[i] + (s3 - 2 * s2 + s) * h * V[i] + (-2 * s3 + 3 * s2) * Q[i + 1]
-         + (s3 - s2) * h * V[i + 1])
-    qd = ((6 * s2 - 6 * s) * Q[i] + (3 * s2 - 4 * s + 1) * h * V[i] + (-6 * s2 + 6 * s) * Q[i + 1]
-          + (3 * s2 - 2 * s) * h * V[i + 1]) / h
+    q = (
+        (2 * s3 - 3 * s2 + 1) * Q[i]
+        + (s3 - 2 * s2 + s) * h * V[i]
+        + (-2 * s3 + 3 * s2) * Q[i + 1]
+        + (s3 - s2) * h * V[i + 1]
+    )
+    qd = (
+        (6 * s2 - 6 * s) * Q[i]
+        + (3 * s2 - 4 * s + 1) * h * V[i]
+        + (-6 * s2 + 6 * s) * Q[i + 1]
+        + (3 * s2 - 2 * s) * h * V[i + 1]
+    ) / h
     return q, qd
 
 

@@ -25,8 +25,9 @@ class GripperModel:
     towards ``target_m``; ``holding`` while the plates press on an object of width
     ``held_width_m`` [m]."""
 
-    def __init__(self, max_opening_m: float, speed_m_s: float, width_m: float,
-                 held_width_m: float | None = None) -> None:
+    def __init__(
+        self, max_opening_m: float, speed_m_s: float, width_m: float, held_width_m: float | None = None
+    ) -> None:
         self.max_opening_m = float(max_opening_m)
         self.speed_m_s = float(speed_m_s)
         self.width_m = float(width_m)

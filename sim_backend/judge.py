@@ -44,10 +44,15 @@ class Outcome:
 
     def to_json(self) -> dict[str, Any]:
         T = self.T_base_object_released
-        return {"state": self.state, "released_s": self.released_s,
-                "T_base_object_released": None if T is None else np.asarray(T).tolist(),
-                "moved_m": self.moved_m, "turned_deg": self.turned_deg, "stable": self.stable,
-                "preferred": self.preferred}
+        return {
+            "state": self.state,
+            "released_s": self.released_s,
+            "T_base_object_released": None if T is None else np.asarray(T).tolist(),
+            "moved_m": self.moved_m,
+            "turned_deg": self.turned_deg,
+            "stable": self.stable,
+            "preferred": self.preferred,
+        }
 
 
 def displacement(obj: Shape, T_base_object_from: np.ndarray, T_base_object_to: np.ndarray) -> tuple[float, float]:
@@ -59,8 +64,15 @@ def displacement(obj: Shape, T_base_object_from: np.ndarray, T_base_object_to: n
     return float(np.linalg.norm(c1 - c0)), math.degrees(turned)
 
 
-def judge_rest(obj: Shape, area: Shape, T_base_area: np.ndarray, T_base_object_released: np.ndarray,
-               T_base_object_rest: np.ndarray, stable_translation_m: float, stable_rotation_deg: float) -> Outcome:
+def judge_rest(
+    obj: Shape,
+    area: Shape,
+    T_base_area: np.ndarray,
+    T_base_object_released: np.ndarray,
+    T_base_object_rest: np.ndarray,
+    stable_translation_m: float,
+    stable_rotation_deg: float,
+) -> Outcome:
     """The judgement of an object that came to rest at ``T_base_object_rest`` (4,4) after its
     release at ``T_base_object_released`` (4,4), in ``area`` at ``T_base_area`` (4,4)."""
     moved, turned = displacement(obj, T_base_object_released, T_base_object_rest)
@@ -97,28 +109,43 @@ class SettleWatcher:
         self._outcome = Outcome("settling", time_s, np.array(T_base_object, dtype=float), 0.0, 0.0)
         self._calm_since = None
 
-    def update(self, time_s: float, T_base_object: np.ndarray, velocity_m_s: np.ndarray,
-               angular_velocity_rad_s: np.ndarray) -> bool:
+    def update(
+        self, time_s: float, T_base_object: np.ndarray, velocity_m_s: np.ndarray, angular_velocity_rad_s: np.ndarray
+    ) -> bool:
         """Watch the object's state at sim time ``time_s`` [s]; True when it has just settled."""
         o = self._outcome
         if o.state != "settling":
             return False
         assert o.released_s is not None and o.T_base_object_released is not None
         c = self._cfg
-        calm = (float(np.linalg.norm(velocity_m_s)) < c.settle_speed_m_s
-                and float(np.linalg.norm(angular_velocity_rad_s)) < c.settle_angular_speed_rad_s)
+        calm = (
+            float(np.linalg.norm(velocity_m_s)) < c.settle_speed_m_s
+            and float(np.linalg.norm(angular_velocity_rad_s)) < c.settle_angular_speed_rad_s
+        )
         if not calm:
             self._calm_since = None
         elif self._calm_since is None:
             self._calm_since = time_s
         since = time_s - o.released_s
-        settled = (calm and self._calm_since is not None and time_s - self._calm_since >= c.settle_window_s
-                   and since >= c.settle_min_s)
+        settled = (
+            calm
+            and self._calm_since is not None
+            and time_s - self._calm_since >= c.settle_window_s
+            and since >= c.settle_min_s
+        )
         if settled or since >= c.settle_max_s:
-            j = judge_rest(self._obj, self._area, self._T_base_area, o.T_base_object_released, T_base_object,
-                           c.stable_translation_m, c.stable_rotation_deg)
-            self._outcome = Outcome("settled", o.released_s, o.T_base_object_released, j.moved_m, j.turned_deg,
-                                    j.stable, j.preferred)
+            j = judge_rest(
+                self._obj,
+                self._area,
+                self._T_base_area,
+                o.T_base_object_released,
+                T_base_object,
+                c.stable_translation_m,
+                c.stable_rotation_deg,
+            )
+            self._outcome = Outcome(
+                "settled", o.released_s, o.T_base_object_released, j.moved_m, j.turned_deg, j.stable, j.preferred
+            )
             return True
         moved, turned = displacement(self._obj, o.T_base_object_released, T_base_object)
         self._outcome = Outcome("settling", o.released_s, o.T_base_object_released, moved, turned)

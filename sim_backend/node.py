@@ -65,8 +65,9 @@ STOP_WAIT_S = 2.0
 def build_cell(setup: SimSetup) -> SimCell:
     """The cell of ``setup``: its object held over its configured area."""
     a = setup.area
-    return SimCell(setup.sim, get_shape(setup.sim.object, "object"), get_shape(a.shape, "area"), a.T_base_area,
-                   area_name=a.name)
+    return SimCell(
+        setup.sim, get_shape(setup.sim.object, "object"), get_shape(a.shape, "area"), a.T_base_area, area_name=a.name
+    )
 
 
 class _Every:
@@ -115,22 +116,32 @@ class SimNode:
         self.cell = build_cell(self.setup)
         self.session = open_session(self.zenoh)
         k = self.keys
-        self._pubs = {"joint_state": self.session.declare_publisher(k.joint_state),
-                      "status": self.session.declare_publisher(k.trajectory_status),
-                      "gripper": self.session.declare_publisher(k.gripper_state)}
-        self._decls = [self.session.declare_queryable(k.trajectory, self._on_trajectory),
-                       self.session.declare_queryable(k.gripper_command, self._on_gripper),
-                       self.session.declare_queryable(k.sim_ground_truth, self._on_ground_truth),
-                       self.session.declare_queryable(k.sim_hold, self._on_hold),
-                       self.session.declare_subscriber(k.stop, self._on_stop)]
+        self._pubs = {
+            "joint_state": self.session.declare_publisher(k.joint_state),
+            "status": self.session.declare_publisher(k.trajectory_status),
+            "gripper": self.session.declare_publisher(k.gripper_state),
+        }
+        self._decls = [
+            self.session.declare_queryable(k.trajectory, self._on_trajectory),
+            self.session.declare_queryable(k.gripper_command, self._on_gripper),
+            self.session.declare_queryable(k.sim_ground_truth, self._on_ground_truth),
+            self.session.declare_queryable(k.sim_hold, self._on_hold),
+            self.session.declare_subscriber(k.stop, self._on_stop),
+        ]
         self._thread = threading.Thread(target=self._sim_loop, name="sim-cell", daemon=True)
         self._thread.start()
         if not self._first_step.wait(10.0):
             raise SimError("the simulated cell did not step within 10 s")
         self._token = self.session.liveliness().declare_token(k.alive)
-        log.info("simulated cell ready on %s: %s held over %s at %s, realtime factor %g, physics %g Hz",
-                 k.base, s.object, self.setup.area.name, self.setup.area.T_base_area[:3, 3].round(3).tolist(),
-                 s.realtime_factor, s.physics_rate_hz)
+        log.info(
+            "simulated cell ready on %s: %s held over %s at %s, realtime factor %g, physics %g Hz",
+            k.base,
+            s.object,
+            self.setup.area.name,
+            self.setup.area.T_base_area[:3, 3].round(3).tolist(),
+            s.realtime_factor,
+            s.physics_rate_hz,
+        )
         return self
 
     # --- the sim thread -----------------------------------------------------------------------
@@ -161,8 +172,10 @@ class SimNode:
                 if gq is not None:
                     self._reply(gq, self.keys.gripper_command, {"state": encode_gripper_state(grip)})
                 if progress is not None and st_due.due(now):
-                    self._put("status", {"trajectory_id": progress[0], "state": "executing", "stamp_s": sim_s,
-                                         "progress": progress[1]})
+                    self._put(
+                        "status",
+                        {"trajectory_id": progress[0], "state": "executing", "stamp_s": sim_s, "progress": progress[1]},
+                    )
                 self._first_step.set()
                 wait = self.pacer.delay_s(sim_s, time.monotonic(), active)
                 if wait > 0:
@@ -181,8 +194,12 @@ class SimNode:
             log.debug("%s not published: %s", which, exc)
 
     def _publish_status(self, e: TrajectoryEvent) -> None:
-        msg: dict[str, Any] = {"trajectory_id": e.trajectory_id, "state": e.state, "stamp_s": e.stamp_s,
-                               "progress": e.progress}
+        msg: dict[str, Any] = {
+            "trajectory_id": e.trajectory_id,
+            "state": e.state,
+            "stamp_s": e.stamp_s,
+            "progress": e.progress,
+        }
         if e.message:
             msg["message"] = e.message
         self._put("status", msg)
@@ -213,8 +230,9 @@ class SimNode:
                     raise CommandError("fault", "the node is shutting down")
                 self.cell.start_trajectory(tid, traj)
                 self._reply(query, key, {"trajectory_id": tid, "accepted": True})
-                self._put("status", {"trajectory_id": tid, "state": "accepted", "stamp_s": self.cell.time_s,
-                                     "progress": 0.0})
+                self._put(
+                    "status", {"trajectory_id": tid, "state": "accepted", "stamp_s": self.cell.time_s, "progress": 0.0}
+                )
             log.info("trajectory %s accepted: %d waypoints, %.3f s", tid, traj.num_waypoints, traj.duration_s)
         except CommandError as exc:
             tid = tid or peek_trajectory_id(payload)
@@ -335,8 +353,9 @@ class SimNode:
         with self._lock:
             gq, self._gripper_query = self._gripper_query, None
         if gq is not None:
-            self._reply(gq, self.keys.gripper_command,
-                        node_error("fault", "the node shut down before the plates stopped"))
+            self._reply(
+                gq, self.keys.gripper_command, node_error("fault", "the node shut down before the plates stopped")
+            )
         for d in self._decls + list(self._pubs.values()):
             try:
                 d.undeclare()

@@ -23,8 +23,14 @@ OBJECT_RGBA = (0.15, 0.55, 0.85, 1.0)
 MAX_SIDE_PX = 4096
 
 
-def render_cell(cell: SimCell, width_px: int = 800, height_px: int = 600, yaw_deg: float = 50.0,
-                pitch_deg: float = -28.0, distance_m: float = 1.7) -> np.ndarray:
+def render_cell(
+    cell: SimCell,
+    width_px: int = 800,
+    height_px: int = 600,
+    yaw_deg: float = 50.0,
+    pitch_deg: float = -28.0,
+    distance_m: float = 1.7,
+) -> np.ndarray:
     """The scene as an RGB image (height_px, width_px, 3) of uint8, seen from ``yaw_deg`` and
     ``pitch_deg`` [deg] at ``distance_m`` [m] from the middle of the base and the area."""
     for name, v in (("width_px", width_px), ("height_px", height_px)):
@@ -35,11 +41,20 @@ def render_cell(cell: SimCell, width_px: int = 800, height_px: int = 600, yaw_de
     for uid, rgba in colours:
         pb.changeVisualShape(uid, -1, rgbaColor=list(rgba), physicsClientId=cid)
     target = 0.5 * cell.T_base_area[:3, 3] + np.array([0.0, 0.0, 0.25])
-    view = pb.computeViewMatrixFromYawPitchRoll(cameraTargetPosition=target.tolist(), distance=distance_m, yaw=yaw_deg,
-                                                pitch=pitch_deg, roll=0.0, upAxisIndex=2)
+    view = pb.computeViewMatrixFromYawPitchRoll(
+        cameraTargetPosition=target.tolist(), distance=distance_m, yaw=yaw_deg, pitch=pitch_deg, roll=0.0, upAxisIndex=2
+    )
     proj = pb.computeProjectionMatrixFOV(fov=50.0, aspect=width_px / height_px, nearVal=0.02, farVal=20.0)
-    _, _, rgba, _, _ = pb.getCameraImage(width_px, height_px, view, proj, renderer=pb.ER_TINY_RENDERER,
-                                         lightDirection=[0.4, -0.6, 1.0], shadow=1, physicsClientId=cid)
+    _, _, rgba, _, _ = pb.getCameraImage(
+        width_px,
+        height_px,
+        view,
+        proj,
+        renderer=pb.ER_TINY_RENDERER,
+        lightDirection=[0.4, -0.6, 1.0],
+        shadow=1,
+        physicsClientId=cid,
+    )
     return np.reshape(np.asarray(rgba, dtype=np.uint8), (height_px, width_px, 4))[:, :, :3].copy()
 
 

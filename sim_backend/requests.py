@@ -23,8 +23,9 @@ GRIPPER_FIELDS: tuple[str, ...] = ("command", "width_m")
 
 def _check_size(payload: bytes, what: str) -> None:
     if len(payload) > MAX_REQUEST_BYTES:
-        raise CommandError("bad_request", f"the {what} is {len(payload)} bytes long; at most {MAX_REQUEST_BYTES} "
-                                          "are accepted")
+        raise CommandError(
+            "bad_request", f"the {what} is {len(payload)} bytes long; at most {MAX_REQUEST_BYTES} are accepted"
+        )
 
 
 def peek_trajectory_id(payload: bytes) -> str | None:
@@ -65,16 +66,19 @@ def parse_gripper_command(payload: bytes) -> tuple[str, float | None]:
         raise CommandError("bad_request", f"a gripper command must be a JSON object, got {type(d).__name__}")
     unknown = sorted(set(d) - set(GRIPPER_FIELDS))
     if unknown:
-        raise CommandError("bad_request", f"gripper command has unknown fields {choices(unknown)}; accepted: "
-                                          f"{choices(GRIPPER_FIELDS)}")
+        raise CommandError(
+            "bad_request", f"gripper command has unknown fields {choices(unknown)}; accepted: {choices(GRIPPER_FIELDS)}"
+        )
     cmd = d.get("command")
     if cmd not in GRIPPER_COMMANDS:
-        raise CommandError("bad_request", "gripper command field 'command' must be one of "
-                                          f"{choices(GRIPPER_COMMANDS)}, got {cmd!r}")
+        raise CommandError(
+            "bad_request", f"gripper command field 'command' must be one of {choices(GRIPPER_COMMANDS)}, got {cmd!r}"
+        )
     w = d.get("width_m")
     if w is not None and (isinstance(w, bool) or not isinstance(w, (int, float)) or not math.isfinite(w) or w < 0):
-        raise CommandError("bad_request", f"gripper command field 'width_m' must be a number of metres >= 0 or null, "
-                                          f"got {w!r}")
+        raise CommandError(
+            "bad_request", f"gripper command field 'width_m' must be a number of metres >= 0 or null, got {w!r}"
+        )
     return cmd, None if w is None else float(w)
 
 
@@ -86,6 +90,7 @@ def parse_hold_request(payload: bytes) -> str:
     except PayloadError as exc:
         raise CommandError("bad_request", f"hold request: {exc}") from exc
     if not isinstance(d, dict) or set(d) != {"grasp"} or not isinstance(d["grasp"], str) or not d["grasp"]:
-        raise CommandError("bad_request", 'a hold request must be {"grasp": NAME} with a grasp of the object, got '
-                                          f"{str(d)[:80]}")
+        raise CommandError(
+            "bad_request", f'a hold request must be {{"grasp": NAME}} with a grasp of the object, got {str(d)[:80]}'
+        )
     return d["grasp"]

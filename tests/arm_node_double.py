@@ -57,14 +57,25 @@ class ArmNodeDouble:
         while not self.closed.wait(self.period_s):
             if self.publish_state.is_set():
                 with self.lock:
-                    st = JointState(time.time(), JOINTS, self.q.copy(), np.zeros(6), self.running is not None, self.running)
+                    st = JointState(
+                        time.time(), JOINTS, self.q.copy(), np.zeros(6), self.running is not None, self.running
+                    )
                 self.pub_state.put(dumps(encode_joint_state(st)))
                 self.pub_gripper.put(dumps(encode_gripper_state(GripperState(time.time(), self.width_m, False, False))))
 
     def _status(self, tid: str, state: str, progress: float = 0.0, message: str = "") -> None:
         try:
-            self.pub_status.put(dumps({"trajectory_id": tid, "state": state, "stamp_s": time.time(),
-                                       "progress": progress, "message": message}))
+            self.pub_status.put(
+                dumps(
+                    {
+                        "trajectory_id": tid,
+                        "state": state,
+                        "stamp_s": time.time(),
+                        "progress": progress,
+                        "message": message,
+                    }
+                )
+            )
         except zenoh.ZError:  # the test closed the session while a motion thread still ran
             pass
 

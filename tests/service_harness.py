@@ -57,8 +57,12 @@ class DaemonProcess:
         if watchdog_usec is not None:
             env["WATCHDOG_USEC"] = str(watchdog_usec)
         self.log = open(tmp / "daemon.log", "w+")
-        self.proc = subprocess.Popen([sys.executable, "-m", "placebot.cli.main", "serve", "--config", str(config)],
-                                     env=env, stdout=self.log, stderr=subprocess.STDOUT)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "placebot.cli.main", "serve", "--config", str(config)],
+            env=env,
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
+        )
 
     def wait_for(self, field: str, timeout_s: float = 60.0) -> str:
         """Read notifications until one holds ``field`` (e.g. ``READY=1``); return it."""

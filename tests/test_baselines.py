@@ -15,14 +15,26 @@ R = orientation_matrices()
 def _cands(obj_name: str, area_name: str, placements: list[tuple[int, list[float]]]) -> CandidateSet:
     obj, area = get_shape(obj_name, "object"), get_shape(area_name, "area")
     poses = np.stack([make_pose(R[o], t) for o, t in placements])
-    return CandidateSet(poses=poses, orientation_index=np.array([o for o, _ in placements]),
-                        object_points=obj.sample_surface(500, 1), area_points=area.sample_surface(4000, 2))
+    return CandidateSet(
+        poses=poses,
+        orientation_index=np.array([o for o, _ in placements]),
+        object_points=obj.sample_surface(500, 1),
+        area_points=area.sample_surface(4000, 2),
+    )
 
 
 def test_flat_upright_finds_upright_placements_on_a_table():
     top = get_shape("flat", "area").bounds[1][2]
-    c = _cands("mug", "flat", [(0, [0.0, 0.0, top + 0.0005]), (1, [0.05, 0.05, top + 0.0005]),
-                               (2, [0.0, 0.0, top + 0.11]), (0, [0.0, 0.0, top + 0.2])])
+    c = _cands(
+        "mug",
+        "flat",
+        [
+            (0, [0.0, 0.0, top + 0.0005]),
+            (1, [0.05, 0.05, top + 0.0005]),
+            (2, [0.0, 0.0, top + 0.11]),
+            (0, [0.0, 0.0, top + 0.2]),
+        ],
+    )
     on = FlatUpright().on_flat(c)
     assert on.tolist() == [True, True, False, False]  # upside down, and floating 20 cm up, are not
     s = get_baseline("flat-upright").scores(c, 7)
@@ -54,8 +66,14 @@ def test_chance_is_seeded():
 
 
 def test_unknown_baseline_and_bad_candidates():
-    with pytest.raises(BaselineError, match="unknown baseline 'tallest'; valid: 'chance', 'flat-upright', 'lowest-point'"):
+    with pytest.raises(
+        BaselineError, match="unknown baseline 'tallest'; valid: 'chance', 'flat-upright', 'lowest-point'"
+    ):
         get_baseline("tallest")
     with pytest.raises(BaselineError, match=r"orientation_index must have shape \(2,\), got \(3,\)"):
-        CandidateSet(poses=np.stack([np.eye(4)] * 2), orientation_index=np.zeros(3, int),
-                     object_points=np.zeros((3, 3)), area_points=np.zeros((3, 3)))
+        CandidateSet(
+            poses=np.stack([np.eye(4)] * 2),
+            orientation_index=np.zeros(3, int),
+            object_points=np.zeros((3, 3)),
+            area_points=np.zeros((3, 3)),
+        )

@@ -66,8 +66,13 @@ def test_nothing_below_keeps_the_drawn_pose(test_box):
     from placebot.shapes.base import Shape
 
     posts = Shape(
-        name="posts", kind="area", frame="test",
-        parts=(box_between((-0.21, -0.01, 0.0), (-0.19, 0.01, 0.05)), box_between((0.19, -0.01, 0.0), (0.21, 0.01, 0.05))),
+        name="posts",
+        kind="area",
+        frame="test",
+        parts=(
+            box_between((-0.21, -0.01, 0.0), (-0.19, 0.01, 0.05)),
+            box_between((0.19, -0.01, 0.0), (0.21, 0.01, 0.05)),
+        ),
         params={},
     )
     c = generate_candidates(test_box, posts, seed=1, config=CandidateConfig(num_locations=20))
@@ -91,17 +96,33 @@ def test_object_below_the_area_bottom_is_still_lowered_onto_it():
     from placebot.geometry.transforms import make_pose
     from placebot.shapes.base import Shape
 
-    area = Shape(name="bar", kind="area", frame="test", params={},
-                 parts=(box_between((-0.01, -0.05, 0.05), (0.0, 0.05, 0.12)), rod([0.0, 0.0, 0.1], [0.1, 0.0, 0.1], 0.004)))
+    area = Shape(
+        name="bar",
+        kind="area",
+        frame="test",
+        params={},
+        parts=(box_between((-0.01, -0.05, 0.05), (0.0, 0.05, 0.12)), rod([0.0, 0.0, 0.1], [0.1, 0.0, 0.1], 0.004)),
+    )
     # a U hanging from the bar: two posts joined at the top
-    u = Shape(name="u", kind="object", frame="test", params={}, density_kg_m3=1000.0,
-              parts=(box_between((-0.005, -0.03, 0.0), (0.005, -0.02, 0.1)), box_between((-0.005, 0.02, 0.0), (0.005, 0.03, 0.1)),
-                     box_between((-0.005, -0.03, 0.1), (0.005, 0.03, 0.11))))
+    u = Shape(
+        name="u",
+        kind="object",
+        frame="test",
+        params={},
+        density_kg_m3=1000.0,
+        parts=(
+            box_between((-0.005, -0.03, 0.0), (0.005, -0.02, 0.1)),
+            box_between((-0.005, 0.02, 0.0), (0.005, 0.03, 0.1)),
+            box_between((-0.005, -0.03, 0.1), (0.005, 0.03, 0.11)),
+        ),
+    )
     from placebot.candidates.generate import lower_onto
 
     with PhysicsWorld() as w:
         a, b = w.add_static(area), w.add_dynamic(u)
-        T0 = make_pose(t=[0.05, 0.0, 0.01])  # the U bottom (0.01) below the area bottom (0.05), its top bar above the rod
+        T0 = make_pose(
+            t=[0.05, 0.0, 0.01]
+        )  # the U bottom (0.01) below the area bottom (0.05), its top bar above the rod
         T, ok = lower_onto(w, b, a, u, area, T0, CandidateConfig())
         # its top bar (z 0.10-0.11 in its frame) comes to rest 0.5 mm above the rod's top (0.104)
         assert ok and np.isclose(T[2, 3] + 0.1, 0.104 + 0.0005, atol=2e-4)

@@ -3,7 +3,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
 
 from placebot.cli.main import main
 from placebot.shapes.registry import AREA_NAMES, OBJECT_NAMES
@@ -22,8 +21,9 @@ def test_shapes_list_json_names_exactly_as_the_spec(capsys):
 def test_shapes_grasps(capsys):
     assert main(["shapes", "grasps", "martini"]) == 0
     out = capsys.readouterr().out.splitlines()
-    assert out[0] == ("32 grasps of martini (the first is its own; the tool's approach and closing directions in the "
-                      "object's frame):")
+    assert out[0] == (
+        "32 grasps of martini (the first is its own; the tool's approach and closing directions in the object's frame):"
+    )
     assert out[1].split()[:4] == ["stem", "opening", "18.0", "mm"] and len(out) == 33
     assert main(["shapes", "grasps", "plate", "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
@@ -69,7 +69,9 @@ def test_console_script_runs():
 
 
 def test_json_output_is_clean_for_pipes():
-    r = subprocess.run([sys.executable, "-m", "placebot.cli.main", "shapes", "list", "--json"], capture_output=True, text=True)
+    r = subprocess.run(
+        [sys.executable, "-m", "placebot.cli.main", "shapes", "list", "--json"], capture_output=True, text=True
+    )
     assert r.returncode == 0
     assert [row["name"] for row in json.loads(r.stdout)][:2] == ["plate", "mug"]
 
@@ -80,8 +82,14 @@ def test_dataset_show_renders_a_picture(tmp_path, capsys):
     from placebot.dataset.label import LabelSettings
     from placebot.dataset.pairs import Pair
 
-    build_dataset(tmp_path, [Pair("plate", "flat")], ["train"], workers=1,
-                  settings=LabelSettings(candidates=CandidateConfig(num_locations=3)), show_progress=False)
+    build_dataset(
+        tmp_path,
+        [Pair("plate", "flat")],
+        ["train"],
+        workers=1,
+        settings=LabelSettings(candidates=CandidateConfig(num_locations=3)),
+        show_progress=False,
+    )
     assert main(["dataset", "show", "--data", str(tmp_path), "--pair", "plate:flat", "--per-class", "1"]) == 0
     png = tmp_path / "plate__flat__train.png"
     assert capsys.readouterr().out.strip() == str(png)

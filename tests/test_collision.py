@@ -80,8 +80,13 @@ def test_self_pairs_exclude_same_body_and_adjacent_links(robot):
     assert pairs[("link_1_0", "link_1_1")].excluded_because == SAME_BODY
     assert pairs[("link_6_0", "gripper_base_0")].excluded_because == SAME_BODY
     assert pairs[("finger_left_0", "finger_right_0")].excluded_because == SAME_BODY
-    for checked in (("base_link_0", "link_2_0"), ("link_2_0", "gripper_base_0"), ("link_4_0", "gripper_base_0"),
-                    ("link_4_0", "finger_left_0"), ("link_3_0", "link_5_0")):
+    for checked in (
+        ("base_link_0", "link_2_0"),
+        ("link_2_0", "gripper_base_0"),
+        ("link_4_0", "gripper_base_0"),
+        ("link_4_0", "finger_left_0"),
+        ("link_3_0", "link_5_0"),
+    ):
         assert pairs[checked].checked
     assert sum(p.checked for p in pairs.values()) == 45 and len(pairs) == 66
 
@@ -90,10 +95,14 @@ def test_finger_placement_follows_the_opening(robot):
     narrow = RobotModel(gripper_opening_m=0.012)
     by_name = {g.name: g for g in narrow.collision_model.geometryObjects}
     for name in ("finger_left_0", "finger_right_0"):
-        assert np.allclose(robot.finger_placement(name, 0.012).homogeneous, by_name[name].placement.homogeneous,
-                           atol=1e-12)
-    with pytest.raises(RobotModelError, match=r"^'link_4_0' is not a finger collision object; valid: "
-                                              r"'finger_left_0', 'finger_right_0'$"):
+        assert np.allclose(
+            robot.finger_placement(name, 0.012).homogeneous, by_name[name].placement.homogeneous, atol=1e-12
+        )
+    with pytest.raises(
+        RobotModelError,
+        match=r"^'link_4_0' is not a finger collision object; valid: "
+        r"'finger_left_0', 'finger_right_0'$",
+    ):
         robot.finger_placement("link_4_0", 0.01)
     with pytest.raises(RobotModelError, match=r"gripper opening must be a number of metres in \[0, 0.05\], got 0.07"):
         robot.finger_placement("finger_left_0", 0.07)
@@ -101,19 +110,34 @@ def test_finger_placement_follows_the_opening(robot):
 
 def test_cell_layout_and_config_validation():
     cell = CellLayout()
-    assert np.allclose(cell.T_base_table[:3, 3], [0.35, 0.0, -0.025]) and np.allclose(cell.half_extents_m, [0.6, 0.8, 0.025])
-    with pytest.raises(CollisionConfigError, match=r"^CellLayout.thickness_m must be a positive number of metres, got 0$"):
+    assert np.allclose(cell.T_base_table[:3, 3], [0.35, 0.0, -0.025]) and np.allclose(
+        cell.half_extents_m, [0.6, 0.8, 0.025]
+    )
+    with pytest.raises(
+        CollisionConfigError, match=r"^CellLayout.thickness_m must be a positive number of metres, got 0$"
+    ):
         CellLayout(thickness_m=0)
-    with pytest.raises(CollisionConfigError, match=r"^CellLayout.center_x_m must be a finite number of metres, got nan$"):
+    with pytest.raises(
+        CollisionConfigError, match=r"^CellLayout.center_x_m must be a finite number of metres, got nan$"
+    ):
         CellLayout(center_x_m=float("nan"))
-    with pytest.raises(CollisionConfigError, match=r"^CollisionConfig.clearance_m must be a finite number >= 0, got -0.1$"):
+    with pytest.raises(
+        CollisionConfigError, match=r"^CollisionConfig.clearance_m must be a finite number >= 0, got -0.1$"
+    ):
         CollisionConfig(clearance_m=-0.1)
-    with pytest.raises(CollisionConfigError, match=r"^CollisionConfig.contact_clearance_m must be a number of metres in "
-                                                   r"\[-0.001, clearance_m = 0.005\], got -0.01$"):
+    with pytest.raises(
+        CollisionConfigError,
+        match=r"^CollisionConfig.contact_clearance_m must be a number of metres in "
+        r"\[-0.001, clearance_m = 0.005\], got -0.01$",
+    ):
         CollisionConfig(contact_clearance_m=-0.01)
-    with pytest.raises(CollisionConfigError, match=r"^CollisionConfig.max_check_step_m must be a positive finite number"):
+    with pytest.raises(
+        CollisionConfigError, match=r"^CollisionConfig.max_check_step_m must be a positive finite number"
+    ):
         CollisionConfig(max_check_step_m=0.0)
-    with pytest.raises(CollisionConfigError, match=r"^CollisionConfig.cylinder_sides must be an integer in \[6, 256\], got 3$"):
+    with pytest.raises(
+        CollisionConfigError, match=r"^CollisionConfig.cylinder_sides must be an integer in \[6, 256\], got 3$"
+    ):
         CollisionConfig(cylinder_sides=3)
 
 
@@ -124,8 +148,16 @@ def test_ready_and_zero_configurations_are_free(scene):
             assert scene.check(q, mode) == []
     rows = scene.clearances(VIPER_S850_READY_Q, "carry")
     assert rows[0]["distance_m"] > rows[0]["clearance_m"] and rows == sorted(rows, key=lambda r: r["distance_m"])
-    assert {r["category"] for r in rows} == {"self", "robot-table", "robot-area", "finger-table", "finger-area",
-                                             "held-robot", "held-table", "held-area"}
+    assert {r["category"] for r in rows} == {
+        "self",
+        "robot-table",
+        "robot-area",
+        "finger-table",
+        "finger-area",
+        "held-robot",
+        "held-table",
+        "held-area",
+    }
 
 
 def test_gripper_inside_a_rack_wire_is_a_collision(scene, ik):
@@ -147,18 +179,26 @@ def test_gripper_inside_a_rack_wire_is_a_collision(scene, ik):
 def test_arm_into_the_table_and_self_collision(robot, ik):
     sc = CollisionScene(robot)  # the arm and the table only
     q = ik.solve(make_pose(DOWN, [0.6, 0.0, 0.0]), VIPER_S850_READY_Q)  # the fingertips 2 cm into the table
-    assert {(c.first, c.second) for c in sc.check(q, "free")} == {("finger_left_0", "table"), ("finger_right_0", "table")}
+    assert {(c.first, c.second) for c in sc.check(q, "free")} == {
+        ("finger_left_0", "table"),
+        ("finger_right_0", "table"),
+    }
     # the forearm folded back onto the upper arm: link_1 against link_3 is a checked pair
     folded = np.radians([0.0, -90.0, -29.0, 0.0, 0.0, 0.0])
     assert any(c.first.startswith("link_") and c.second.startswith("link_") for c in sc.check(folded, "free"))
-    with pytest.raises(JointError, match=r"^q: joint 'joint_5' = 130.00 deg is outside its limits \[-120.00, 120.00\] deg$"):
+    with pytest.raises(
+        JointError, match=r"^q: joint 'joint_5' = 130.00 deg is outside its limits \[-120.00, 120.00\] deg$"
+    ):
         sc.check(np.radians([0, -90, 180, 0, 130, 0]), "free")
 
 
 def test_area_must_stand_on_the_table_clear_of_the_base(robot):
     sc = CollisionScene(robot, get_shape("flat", "area"))
-    with pytest.raises(CollisionError, match=r"^the area at T_base_area sinks into the table: area:flat:top and table are "
-                                             r"30.0 mm into each other"):
+    with pytest.raises(
+        CollisionError,
+        match=r"^the area at T_base_area sinks into the table: area:flat:top and table are "
+        r"30.0 mm into each other",
+    ):
         sc.set_area_pose(make_pose(t=[0.6, 0.0, 0.0]))  # 'flat' has its top at z = 0 of its frame
     sc.set_area_pose(make_pose(t=[0.6, 0.0, 0.03]))
     rack = CollisionScene(robot, get_shape("rack-1", "area"))
@@ -177,16 +217,25 @@ def test_scene_inputs_and_order_of_set_up(robot, plate):
     with pytest.raises(CollisionConfigError, match=r"^set the area's pose \(set_area_pose\) before checking$"):
         sc.check(VIPER_S850_READY_Q, "free")
     sc.set_area_pose(T_BASE_AREA)
-    with pytest.raises(CollisionConfigError, match=r"^mode 'carry' holds the object: set the grasp \(set_grasp\) first$"):
+    with pytest.raises(
+        CollisionConfigError, match=r"^mode 'carry' holds the object: set the grasp \(set_grasp\) first$"
+    ):
         sc.check(VIPER_S850_READY_Q, "carry")
-    with pytest.raises(CollisionConfigError, match=r"^unknown collision mode 'hold'; valid: 'free', 'carry', 'insert', 'release'$"):
+    with pytest.raises(
+        CollisionConfigError, match=r"^unknown collision mode 'hold'; valid: 'free', 'carry', 'insert', 'release'$"
+    ):
         sc.check(VIPER_S850_READY_Q, "hold")
-    with pytest.raises(CollisionConfigError, match=r"^gripper opening must be a number of metres in \[0, 0.05\], got 0.08$"):
+    with pytest.raises(
+        CollisionConfigError, match=r"^gripper opening must be a number of metres in \[0, 0.05\], got 0.08$"
+    ):
         sc.set_grasp(plate.grasp.T_object_tcp, 0.08)
     inside = plate.grasp.T_object_tcp.copy()
     inside[:3, 3] += inside[:3, 2] * 0.08  # the tcp 8 cm further in: the plate's rim inside the gripper's body
-    with pytest.raises(CollisionError, match=r"^the grasp puts the object inside the gripper: held:plate:\w+ and "
-                                             r"gripper_base_0 are \d+\.\d mm into each other"):
+    with pytest.raises(
+        CollisionError,
+        match=r"^the grasp puts the object inside the gripper: held:plate:\w+ and "
+        r"gripper_base_0 are \d+\.\d mm into each other",
+    ):
         sc.set_grasp(inside, plate.grasp.width_m)
 
 
@@ -274,7 +323,10 @@ def test_straight_sweep_is_exact_for_thin_gaps(robot, ik):
     hit = check_translation(scene_with(CollisionConfig(contact_clearance_m=0.001)), q_start, down, "insert")
     assert hit is not None and hit.first.startswith("held:mug:") and hit.second == "area:flat:top"
     assert hit.s == pytest.approx(1.0 - 0.0005 / 0.30, abs=0.0002 / 0.30 + 1e-9)  # located on a 0.2 mm grid
-    assert hit.describe() == f"collision between {hit.first} and area:flat:top at s={hit.s:.3f} of the line (distance 0.90 mm, clearance 1.00 mm)"
+    assert (
+        hit.describe()
+        == f"collision between {hit.first} and area:flat:top at s={hit.s:.3f} of the line (distance 0.90 mm, clearance 1.00 mm)"
+    )
     deeper = check_translation(sc, q_start, down - [0.0, 0.0, 0.001], "insert")
     assert deeper is not None and deeper.distance_m < 0.0002 and deeper.s > 0.99
     with pytest.raises(CollisionError, match=r"^a translation must be 3 finite numbers \[m\], got"):

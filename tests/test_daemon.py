@@ -23,11 +23,15 @@ pytestmark = pytest.mark.slow
 def daemon(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("daemon")
     port, prefix = free_port(), f"pbtest-{os.getpid()}"
-    cfg = toml_config(tmp / "placebot.toml", port, prefix,
-                      '[service]\nqueue_size = 1\n[ranking]\npreload = ["martini:stemware-holder"]\n'
-                      '[arm]\ndriver = "zenoh"\n[planning]\nplanner = "none"\n'
-                      '[areas.stemware-holder]\nposition_m = [0.45, -0.1, 0.02]\nrpy_deg = [0, 0, 90]\n'
-                      '[areas.flat]\n[areas.rack-1]\n[areas.pen-holder]\n')
+    cfg = toml_config(
+        tmp / "placebot.toml",
+        port,
+        prefix,
+        '[service]\nqueue_size = 1\n[ranking]\npreload = ["martini:stemware-holder"]\n'
+        '[arm]\ndriver = "zenoh"\n[planning]\nplanner = "none"\n'
+        "[areas.stemware-holder]\nposition_m = [0.45, -0.1, 0.02]\nrpy_deg = [0, 0, 90]\n"
+        "[areas.flat]\n[areas.rack-1]\n[areas.pen-holder]\n",
+    )
     d = DaemonProcess(tmp, cfg)
     d.wait_for("READY=1")
     s = session(connect=[f"tcp/127.0.0.1:{port}"])
@@ -40,7 +44,9 @@ def test_ready_liveliness_and_status(daemon):
     d, s, prefix, _ = daemon
     assert any(n.startswith("STATUS=loading the model") for n in d.notifications)
     assert "STATUS=serving" in d.wait_for("READY=1")
-    assert [str(r.ok.key_expr) for r in s.liveliness().get(f"{prefix}/daemon/alive", timeout=2)] == [f"{prefix}/daemon/alive"]
+    assert [str(r.ok.key_expr) for r in s.liveliness().get(f"{prefix}/daemon/alive", timeout=2)] == [
+        f"{prefix}/daemon/alive"
+    ]
     got = []
     sub = s.declare_subscriber(f"{prefix}/status", lambda smp: got.append(loads(smp.payload.to_bytes())))
     deadline = time.monotonic() + 3
@@ -49,7 +55,9 @@ def test_ready_liveliness_and_status(daemon):
     sub.undeclare()
     assert got, "no status within 3 s"
     jsonschema.validate(got[0], STATUS_SCHEMA)
-    assert got[0]["arm"] == "lost" and got[0]["queue_size"] == 1  # configured, but no arm node runs and got[0]["state"] in ("idle", "working")
+    assert (
+        got[0]["arm"] == "lost" and got[0]["queue_size"] == 1
+    )  # configured, but no arm node runs and got[0]["state"] in ("idle", "working")
 
 
 def test_a_request_is_ranked_and_verified(daemon):
@@ -58,8 +66,13 @@ def test_a_request_is_ranked_and_verified(daemon):
     jsonschema.validate(r, PLACE_REPLY_SCHEMA)
     assert r["request_id"] == "r-1" and r["outcome"] == "verified" and r["execution"] is None
     # the pair is preloaded: scored, and its best 10 verified before READY
-    assert r["ranking"] == {"method": "shared", "scored_by": "the pair's own model", "num_candidates": 532, "cached": True,
-                            "verified_from_cache": 6}
+    assert r["ranking"] == {
+        "method": "shared",
+        "scored_by": "the pair's own model",
+        "num_candidates": 532,
+        "cached": True,
+        "verified_from_cache": 6,
+    }
     ranks = [c["rank"] for c in r["candidates"]]
     assert ranks == [1, 2, 3, 4, 5, 6]
     scores = [c["score"] for c in r["candidates"]]
@@ -82,8 +95,11 @@ def test_verify_false_and_area_override(daemon):
     _, s, prefix, _ = daemon
     T = np.eye(4)
     T[:3, 3] = [0.6, 0.2, 0.1]
-    r = ask(s, prefix, {"object": "martini", "area": "stemware-holder", "top_k": 2, "verify": False,
-                        "T_base_area": T.tolist()})
+    r = ask(
+        s,
+        prefix,
+        {"object": "martini", "area": "stemware-holder", "top_k": 2, "verify": False, "T_base_area": T.tolist()},
+    )
     jsonschema.validate(r, PLACE_REPLY_SCHEMA)
     assert r["request_id"].startswith("auto-") and r["outcome"] == "ranked"
     assert r["chosen"]["rank"] == 1 and r["chosen"]["verify"] is None and r["timings_s"]["verify_s"] is None
@@ -95,26 +111,68 @@ BAD = [
     (b"\xff\xfe", "bad_json", None, "not UTF-8"),
     (b"", "bad_json", None, "the request is empty"),
     (b"[1, 2]", "bad_request", None, "must be a JSON object, got an array"),
-    (b'{"request_id": "b1", "object": "martini", "area": "flat", "speed": 3}', "bad_request", "b1",
-     "unknown field\\(s\\) 'speed'; accepted fields: 'request_id', 'object'"),
+    (
+        b'{"request_id": "b1", "object": "martini", "area": "flat", "speed": 3}',
+        "bad_request",
+        "b1",
+        "unknown field\\(s\\) 'speed'; accepted fields: 'request_id', 'object'",
+    ),
     (b'{"request_id": "b2", "area": "flat"}', "bad_request", "b2", "misses the field 'object'"),
-    (b'{"request_id": "b3", "object": 7, "area": "flat"}', "bad_request", "b3", "object must be a string, got an integer"),
-    (b'{"request_id": "b4", "object": "plate", "area": "flat", "top_k": 0}', "bad_request", "b4",
-     "top_k must be an integer in \\[1, 20\\], got an integer 0"),
-    (b'{"request_id": "b5", "object": "plate", "area": "flat", "execute": "yes"}', "bad_request", "b5",
-     "execute must be true or false"),
-    (b'{"request_id": "b6", "object": "teapot", "area": "flat"}', "unknown_object", "b6",
-     "unknown object 'teapot'; valid objects: 'plate', 'mug', 'martini'"),
-    (b'{"request_id": "b7", "object": "plate", "area": "hook"}', "unknown_area", "b7",
-     "unknown area 'hook'; configured areas: 'stemware-holder', 'flat', 'rack-1', 'pen-holder'"),
+    (
+        b'{"request_id": "b3", "object": 7, "area": "flat"}',
+        "bad_request",
+        "b3",
+        "object must be a string, got an integer",
+    ),
+    (
+        b'{"request_id": "b4", "object": "plate", "area": "flat", "top_k": 0}',
+        "bad_request",
+        "b4",
+        "top_k must be an integer in \\[1, 20\\], got an integer 0",
+    ),
+    (
+        b'{"request_id": "b5", "object": "plate", "area": "flat", "execute": "yes"}',
+        "bad_request",
+        "b5",
+        "execute must be true or false",
+    ),
+    (
+        b'{"request_id": "b6", "object": "teapot", "area": "flat"}',
+        "unknown_object",
+        "b6",
+        "unknown object 'teapot'; valid objects: 'plate', 'mug', 'martini'",
+    ),
+    (
+        b'{"request_id": "b7", "object": "plate", "area": "hook"}',
+        "unknown_area",
+        "b7",
+        "unknown area 'hook'; configured areas: 'stemware-holder', 'flat', 'rack-1', 'pen-holder'",
+    ),
     (b'{"request_id": "b8", "object": "plate", "area": "flat", "top_k": NaN}', "non_finite", "b8", "top_k holds NaN"),
-    (b'{"request_id": "b9", "object": "plate", "area": "flat", "top_k": 1e400}', "non_finite", "b9", "top_k holds NaN or an infinite"),
-    (b'{"request_id": "b10", "object": "plate", "area": "flat", "T_base_area": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}',
-     "bad_pose", "b10", "T_base_area rotation is not rigid"),
-    (b'{"request_id": "b11", "object": "plate", "area": "flat", "execute": true}', "no_arm", "b11",
-     "the arm node is not alive"),
-    (b'{"request_id": "b12", "object": "plate", "area": "flat", "pad": "' + b"x" * 70000 + b'"}', "payload_too_large", None,
-     "the request is 70\\d+ bytes; the limit is 65536 bytes"),
+    (
+        b'{"request_id": "b9", "object": "plate", "area": "flat", "top_k": 1e400}',
+        "non_finite",
+        "b9",
+        "top_k holds NaN or an infinite",
+    ),
+    (
+        b'{"request_id": "b10", "object": "plate", "area": "flat", "T_base_area": [[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}',
+        "bad_pose",
+        "b10",
+        "T_base_area rotation is not rigid",
+    ),
+    (
+        b'{"request_id": "b11", "object": "plate", "area": "flat", "execute": true}',
+        "no_arm",
+        "b11",
+        "the arm node is not alive",
+    ),
+    (
+        b'{"request_id": "b12", "object": "plate", "area": "flat", "pad": "' + b"x" * 70000 + b'"}',
+        "payload_too_large",
+        None,
+        "the request is 70\\d+ bytes; the limit is 65536 bytes",
+    ),
 ]
 
 
@@ -141,8 +199,14 @@ def test_execute_with_an_arm_node_but_no_planner(daemon):
         deadline = time.monotonic() + 5
         while (r := ask(s, prefix, req))["error"]["code"] == "no_arm" and time.monotonic() < deadline:
             time.sleep(0.05)  # the daemon sees the node's token within milliseconds
-        assert r["error"] == {"code": "planning_unavailable", "message": "execute was asked but no motion planner is "
-                              'configured (planning.planner = "none")'} and r["request_id"] == "x1"
+        assert (
+            r["error"]
+            == {
+                "code": "planning_unavailable",
+                "message": 'execute was asked but no motion planner is configured (planning.planner = "none")',
+            }
+            and r["request_id"] == "x1"
+        )
         node.drop_token()
         time.sleep(0.2)
         assert ask(s, prefix, req)["error"]["code"] == "no_arm"
@@ -210,30 +274,128 @@ def test_place_cli_prints_the_reply(daemon):
     cfg = ["--connect", f"tcp/127.0.0.1:{port}"]
     # the prefix comes from a configuration file; --connect overrides its endpoint
     import tempfile
+
     with tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False) as fh:
         fh.write(f'[zenoh]\nprefix = "{prefix}"\nlisten = ["tcp/127.0.0.1:1"]\n')
     try:
-        ok = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "martini", "--area",
-                             "stemware-holder", "--config", fh.name, *cfg, "--json", "--top-k", "2"],
-                            capture_output=True, check=False, text=True, env=env, timeout=60)
+        ok = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "placebot.cli.main",
+                "place",
+                "--object",
+                "martini",
+                "--area",
+                "stemware-holder",
+                "--config",
+                fh.name,
+                *cfg,
+                "--json",
+                "--top-k",
+                "2",
+            ],
+            capture_output=True,
+            check=False,
+            text=True,
+            env=env,
+            timeout=60,
+        )
         assert ok.returncode == 0, ok.stderr
         jsonschema.validate(loads(ok.stdout), PLACE_REPLY_SCHEMA)
-        text = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "martini", "--area",
-                               "stemware-holder", "--config", fh.name, *cfg, "--no-verify", "--top-k", "1"],
-                              capture_output=True, check=False, text=True, env=env, timeout=60)
+        text = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "placebot.cli.main",
+                "place",
+                "--object",
+                "martini",
+                "--area",
+                "stemware-holder",
+                "--config",
+                fh.name,
+                *cfg,
+                "--no-verify",
+                "--top-k",
+                "1",
+            ],
+            capture_output=True,
+            check=False,
+            text=True,
+            env=env,
+            timeout=60,
+        )
         assert text.returncode == 0, text.stderr
         assert "martini:stemware-holder" in text.stdout and "outcome: ranked: rank 1" in text.stdout
-        bad = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "martini", "--area",
-                              "attic", "--config", fh.name, *cfg], capture_output=True, check=False, text=True, env=env, timeout=60)
+        bad = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "placebot.cli.main",
+                "place",
+                "--object",
+                "martini",
+                "--area",
+                "attic",
+                "--config",
+                fh.name,
+                *cfg,
+            ],
+            capture_output=True,
+            check=False,
+            text=True,
+            env=env,
+            timeout=60,
+        )
         assert bad.returncode == 1 and "unknown_area: unknown area 'attic'" in bad.stderr
         # --plan and --grasp reach the daemon (which has no planner here)
-        plan = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "martini", "--area",
-                               "stemware-holder", "--config", fh.name, *cfg, "--plan", "--grasp", "any"],
-                              capture_output=True, check=False, text=True, env=env, timeout=60)
+        plan = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "placebot.cli.main",
+                "place",
+                "--object",
+                "martini",
+                "--area",
+                "stemware-holder",
+                "--config",
+                fh.name,
+                *cfg,
+                "--plan",
+                "--grasp",
+                "any",
+            ],
+            capture_output=True,
+            check=False,
+            text=True,
+            env=env,
+            timeout=60,
+        )
         assert plan.returncode == 1 and "planning_unavailable: plan was asked but no motion planner" in plan.stderr
-        grasp = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "martini", "--area",
-                                "stemware-holder", "--config", fh.name, *cfg, "--grasp", "handle"],
-                               capture_output=True, check=False, text=True, env=env, timeout=60)
+        grasp = subprocess.run(
+            [
+                sys.executable,
+                "-m",
+                "placebot.cli.main",
+                "place",
+                "--object",
+                "martini",
+                "--area",
+                "stemware-holder",
+                "--config",
+                fh.name,
+                *cfg,
+                "--grasp",
+                "handle",
+            ],
+            capture_output=True,
+            check=False,
+            text=True,
+            env=env,
+            timeout=60,
+        )
         assert grasp.returncode == 1 and "unknown_grasp: object 'martini' has no grasp 'handle'" in grasp.stderr
     finally:
         os.unlink(fh.name)
@@ -241,8 +403,26 @@ def test_place_cli_prints_the_reply(daemon):
 
 def test_place_cli_without_a_daemon_says_so(tmp_path):
     port = free_port()
-    r = subprocess.run([sys.executable, "-m", "placebot.cli.main", "place", "--object", "plate", "--area", "flat",
-                        "--connect", f"tcp/127.0.0.1:{port}", "--timeout", "1"], capture_output=True, check=False, text=True, timeout=60)
+    r = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "placebot.cli.main",
+            "place",
+            "--object",
+            "plate",
+            "--area",
+            "flat",
+            "--connect",
+            f"tcp/127.0.0.1:{port}",
+            "--timeout",
+            "1",
+        ],
+        capture_output=True,
+        check=False,
+        text=True,
+        timeout=60,
+    )
     assert r.returncode == 2 and "placebot: error:" in r.stderr, r.stderr
 
 

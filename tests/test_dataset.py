@@ -25,7 +25,9 @@ def test_the_27_study_pairs():
 def test_parse_pairs_and_splits():
     assert parse_pairs("mug:flat,plate:rack-1") == (Pair("plate", "rack-1"), Pair("mug", "flat"))
     assert parse_pairs(None) == STUDY_PAIRS
-    with pytest.raises(UnknownPairError, match=r"unknown pair 'plate:hook'; a pair is OBJECT:AREA, one of: plate:rack-1, mug:rack-1"):
+    with pytest.raises(
+        UnknownPairError, match=r"unknown pair 'plate:hook'; a pair is OBJECT:AREA, one of: plate:rack-1, mug:rack-1"
+    ):
         parse_pairs("plate:hook")
     assert parse_splits("both") == ("train", "test")
     with pytest.raises(UnknownSplitError, match="unknown split 'dev'; valid: 'train', 'test', 'both'"):

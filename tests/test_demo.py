@@ -16,8 +16,9 @@ def test_demo_places_and_judges_in_the_simulated_cell(tmp_path):
     cmd = [str(exe)] if exe.exists() else [shutil.which("placebot") or "placebot"]
     # a plate lying on a table cannot be placed in its own grasp (the rim from the side): the daemon
     # chooses another, the cell is handed the plate in it, then the daemon places it
-    r = subprocess.run(cmd + ["demo", "--out", str(tmp_path), "--place", "plate:flat"],
-                       capture_output=True, text=True, timeout=600)
+    r = subprocess.run(
+        cmd + ["demo", "--out", str(tmp_path), "--place", "plate:flat"], capture_output=True, text=True, timeout=600
+    )
     assert r.returncode == 0, r.stdout[-2000:] + r.stderr[-2000:]
     lines = r.stdout.splitlines()
     assert lines[0].startswith("placebot demo: daemon and simulated cell on tcp/127.0.0.1:")

@@ -65,7 +65,9 @@ def test_a_trajectory_runs_to_its_end(cell):
 
 def test_the_node_refuses_a_trajectory_that_does_not_start_at_the_joints(cell):
     _, arm, _ = cell
-    with pytest.raises(ExecutionError, match=r"the arm node rejected trajectory placebot-1: bad_trajectory: starts 0.5000 rad"):
+    with pytest.raises(
+        ExecutionError, match=r"the arm node rejected trajectory placebot-1: bad_trajectory: starts 0.5000 rad"
+    ):
         arm.execute(ramp(np.full(6, 0.5), np.zeros(6)))
     with pytest.raises(ExecutionError, match=r"the trajectory's joints \['a', 'b'\] are not the arm's"):
         arm.execute(JointTrajectory(("a", "b"), [0.0, 1.0], np.zeros((2, 2))))
@@ -95,7 +97,9 @@ def test_a_stop_from_elsewhere_ends_the_trajectory(cell, sessions):
 def test_a_vanished_node_is_a_lost_arm(cell):
     node, arm, _ = cell
     threading.Timer(0.2, node.drop_token).start()
-    with pytest.raises(ArmLostError, match="went away during trajectory placebot-1 \\(its liveliness token vanished\\)"):
+    with pytest.raises(
+        ArmLostError, match="went away during trajectory placebot-1 \\(its liveliness token vanished\\)"
+    ):
         arm.execute(ramp(np.zeros(6), np.ones(6), duration_s=5.0))
     assert not arm.is_alive()
     with pytest.raises(ArmLostError, match="is not alive \\(no liveliness token at 'dev\\d+/arm/alive'\\)"):
@@ -105,7 +109,10 @@ def test_a_vanished_node_is_a_lost_arm(cell):
 def test_silent_joint_state_is_a_lost_arm(cell):
     node, arm, _ = cell
     threading.Timer(0.2, node.publish_state.clear).start()
-    with pytest.raises(ArmLostError, match=r"no joint state from 'dev\d+/arm' for 0\.\d+ s during trajectory placebot-1 \(limit 0.2 s\)"):
+    with pytest.raises(
+        ArmLostError,
+        match=r"no joint state from 'dev\d+/arm' for 0\.\d+ s during trajectory placebot-1 \(limit 0.2 s\)",
+    ):
         arm.execute(ramp(np.zeros(6), np.ones(6), duration_s=5.0))
     with pytest.raises(ArmLostError, match=r"joint state on 'dev\d+/arm/joint_state' is \d+\.\d+ s old"):
         arm.joint_state()
@@ -114,7 +121,9 @@ def test_silent_joint_state_is_a_lost_arm(cell):
 def test_ending_off_target_fails(cell):
     node, arm, _ = cell
     node.end_offset_rad = 0.05
-    with pytest.raises(ExecutionError, match=r"trajectory placebot-1 ended 0.0500 rad from its last waypoint \(tolerance 0.01 rad\)"):
+    with pytest.raises(
+        ExecutionError, match=r"trajectory placebot-1 ended 0.0500 rad from its last waypoint \(tolerance 0.01 rad\)"
+    ):
         arm.execute(ramp(np.zeros(6), np.full(6, 0.1), duration_s=0.1))
 
 
@@ -132,11 +141,20 @@ def test_gripper(cell):
 def test_execute_stage_runs_every_step_and_maps_failures(cell):
     node, arm, gripper = cell
     q1 = np.full(6, 0.05)
-    motion = PlaceMotion((TrajectoryStep("place", ramp(np.zeros(6), q1, 0.1)), GripperStep("release", "open"),
-                          TrajectoryStep("retreat", ramp(q1, np.zeros(6), 0.1))))
+    motion = PlaceMotion(
+        (
+            TrajectoryStep("place", ramp(np.zeros(6), q1, 0.1)),
+            GripperStep("release", "open"),
+            TrajectoryStep("retreat", ramp(q1, np.zeros(6), 0.1)),
+        )
+    )
     first = []
     records = execute_stage(arm, gripper, motion, lambda: False, lambda: first.append(time.monotonic()))
-    assert [(r["name"], r["kind"]) for r in records] == [("place", "trajectory"), ("release", "gripper"), ("retreat", "trajectory")]
+    assert [(r["name"], r["kind"]) for r in records] == [
+        ("place", "trajectory"),
+        ("release", "gripper"),
+        ("retreat", "trajectory"),
+    ]
     assert len(first) == 1 and records[0]["trajectory_id"] == node.trajectories[0]
     with pytest.raises(RequestError, match="stopped before step 'place'") as e:
         execute_stage(arm, gripper, motion, lambda: True)
@@ -157,7 +175,9 @@ def test_registry_and_options(sessions):
     with pytest.raises(ArmLostError, match="no joint state received from the arm node on 'nobody/arm/joint_state'"):
         arm.joint_state()
     arm.close()
-    with pytest.raises(UnknownDeviceError, match="unknown device kind 'lidar'; valid kinds: 'arm', 'gripper', 'camera'"):
+    with pytest.raises(
+        UnknownDeviceError, match="unknown device kind 'lidar'; valid kinds: 'arm', 'gripper', 'camera'"
+    ):
         make_device("lidar", "zenoh")
     with pytest.raises(UnknownDeviceError, match="unknown arm type 'ur5'; valid types: 'zenoh'"):
         make_device("arm", "ur5")

@@ -26,8 +26,12 @@ READY = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
 
 
 def _a(placed=True, stable=True, preferred=True, rank=1):
-    return {"placed": placed, "stable": stable if placed else None, "preferred": preferred if placed else None,
-            "rank": rank if placed else None}
+    return {
+        "placed": placed,
+        "stable": stable if placed else None,
+        "preferred": preferred if placed else None,
+        "rank": rank if placed else None,
+    }
 
 
 def _t(model, pair, *attempts):
@@ -45,10 +49,12 @@ def test_r0_and_rank_of_hand_made_trials():
 
 
 def test_group_stats_count_only_first_placements():
-    trials = [_t("seso", "p", _a()),                                  # success at once
-              _t("seso", "p", _a(preferred=False, rank=1), _a(rank=2)),  # stable, not preferred first
-              _t("seso", "p", _a(stable=False, preferred=False)),     # never succeeded
-              _t("seso", "p", _a(placed=False))]                      # nothing placed
+    trials = [
+        _t("seso", "p", _a()),  # success at once
+        _t("seso", "p", _a(preferred=False, rank=1), _a(rank=2)),  # stable, not preferred first
+        _t("seso", "p", _a(stable=False, preferred=False)),  # never succeeded
+        _t("seso", "p", _a(placed=False)),
+    ]  # nothing placed
     s = group_stats(trials)
     assert s["trials"] == 4 and s["placed"] == 3 and s["failed"] == 2
     assert s["r0"] == pytest.approx(1.5) and s["rank"] == pytest.approx(1.5)
@@ -58,8 +64,12 @@ def test_group_stats_count_only_first_placements():
 
 
 def test_summary_averages_pairs_like_the_paper():
-    trials = [_t("seso", "a", _a()), _t("seso", "a", _a(stable=False)),
-              _t("seso", "b", _a(rank=2)), _t("neno", "a", _a(placed=False))]
+    trials = [
+        _t("seso", "a", _a()),
+        _t("seso", "a", _a(stable=False)),
+        _t("seso", "b", _a(rank=2)),
+        _t("neno", "a", _a(placed=False)),
+    ]
     s = summarize(trials)
     assert list(s["per_pair"]) == ["seso", "neno"] and list(s["per_pair"]["seso"]) == ["a", "b"]
     assert s["per_pair"]["seso"]["a"]["p_stability"] == 50.0
@@ -98,15 +108,21 @@ def test_perturbation_is_seeded_and_within_bounds():
 
 def test_perturbation_refuses_bad_input():
     T0 = np.eye(4)
-    with pytest.raises(ExperimentError, match=r"a perturbation seed must be a non-empty sequence of integers >= 0, got \(-1,\)"):
+    with pytest.raises(
+        ExperimentError, match=r"a perturbation seed must be a non-empty sequence of integers >= 0, got \(-1,\)"
+    ):
         perturb((-1,), T0, READY)
-    with pytest.raises(ExperimentError, match=r"ready_joints_deg must be 6 finite joint angles \[deg\], got \[0.0, 1.0\]"):
+    with pytest.raises(
+        ExperimentError, match=r"ready_joints_deg must be 6 finite joint angles \[deg\], got \[0.0, 1.0\]"
+    ):
         perturb((0,), T0, (0.0, 1.0))
     bad = np.eye(4)
     bad[0, 0] = 2.0
     with pytest.raises(PoseError, match="T_base_area"):
         perturb((0,), bad, READY)
-    with pytest.raises(ExperimentError, match=r"PerturbationBounds.area_shift_m must be a finite number >= 0, got -0.01"):
+    with pytest.raises(
+        ExperimentError, match=r"PerturbationBounds.area_shift_m must be a finite number >= 0, got -0.01"
+    ):
         PerturbationBounds(area_shift_m=-0.01)
 
 
@@ -115,7 +131,9 @@ def test_config_refuses_bad_values(tmp_path):
         RobotExperimentConfig(models=("sesx",))
     with pytest.raises(ExperimentError, match=r"RobotExperimentConfig.trials must be an integer in \[1, 1000\], got 0"):
         RobotExperimentConfig(trials=0)
-    with pytest.raises(ExperimentError, match=r"^RobotExperimentConfig.grasps 'best' is unknown; valid: 'choose', 'own'$"):
+    with pytest.raises(
+        ExperimentError, match=r"^RobotExperimentConfig.grasps 'best' is unknown; valid: 'choose', 'own'$"
+    ):
         RobotExperimentConfig(grasps="best")
     with pytest.raises(ExperimentError, match=r"RobotExperimentConfig.pages must be an integer in \[1, 20\], got 0"):
         RobotExperimentConfig(pages=0)
@@ -123,7 +141,9 @@ def test_config_refuses_bad_values(tmp_path):
         RobotExperimentConfig(pairs=("plate:rack-1", "plate:rack-1"))
     with pytest.raises(DatasetError, match="plate:hook"):
         RobotExperimentConfig(pairs=("plate:hook",))
-    with pytest.raises(ExperimentError, match="the NENO models are trained at run time from a built dataset: give --data"):
+    with pytest.raises(
+        ExperimentError, match="the NENO models are trained at run time from a built dataset: give --data"
+    ):
         run_robot_experiment(RobotExperimentConfig(pairs=("plate:rack-1",), trials=1), tmp_path / "out")
 
 
@@ -169,8 +189,10 @@ def test_small_run_writes_robot_json_and_md_that_recompute(tmp_path):
     out = tmp_path / "out"
     saved = json.loads((out / "robot.json").read_text())
     assert saved["trials"] == json.loads(json.dumps(doc["trials"]))
-    assert [(t["model"], t["pair"], t["trial"], t["seed"]) for t in saved["trials"]] == \
-        [("seso", "plate:rack-1", 0, [3, 0, 0]), ("neno", "plate:rack-1", 0, [3, 0, 0])]
+    assert [(t["model"], t["pair"], t["trial"], t["seed"]) for t in saved["trials"]] == [
+        ("seso", "plate:rack-1", 0, [3, 0, 0]),
+        ("neno", "plate:rack-1", 0, [3, 0, 0]),
+    ]
     assert saved["summary"] == json.loads(json.dumps(summarize(saved["trials"])))
     assert lines[0].startswith("trained the NENO model of plate:rack-1 in ")
     assert lines[1].startswith("[1/2] seso plate:rack-1 trial 0: ") and lines[2].startswith("[2/2] neno plate:rack-1 ")
@@ -187,7 +209,10 @@ def test_small_run_writes_robot_json_and_md_that_recompute(tmp_path):
     assert a["plan_reply"]["outcome"] == "planned" and a["plan_reply"]["grasp"] == a["grasp"] == a["reply"]["grasp"]
     assert a["ground_truth"]["gripper"]["holding"] is False and a["grasp"] in get_shape("plate", "object").grasp_names
     neno = saved["trials"][1]
-    assert neno["model_file"].endswith("models/neno__plate__rack-1.npz") and (out / "models/neno__plate__rack-1.npz").is_file()
+    assert (
+        neno["model_file"].endswith("models/neno__plate__rack-1.npz")
+        and (out / "models/neno__plate__rack-1.npz").is_file()
+    )
     if not neno["attempts"][0]["success"] and neno["attempts"][0]["placed"]:
         assert retries_supported() or neno["ended"].startswith("no_retry")
     md = (out / "robot.md").read_text()

@@ -108,7 +108,7 @@ def test_spoon_in_the_pen_holder_is_caged(clouds):
     # standing in the cup, handle down, centred
     F = featurize(op, ap, make_pose(t=[0.0, 0.0, 0.0055]), CFG)[0]
     # the cup wall surrounds the middle layer on all four sides, close by
-    sides_middle = F[12 + 4: 12 + 8]
+    sides_middle = F[12 + 4 : 12 + 8]
     assert np.all((sides_middle > 0) & (sides_middle < 0.05))
     assert F[0] == pytest.approx(0.0005, abs=0.003)  # resting on the cup's bottom
 
@@ -126,13 +126,13 @@ def test_region_index_bins_boundaries_as_the_reference(rng):
     rel = rng.normal(size=(80000, 3))
     k = 10000
     rel[:k, 1] = rel[:k, 0]  # dy = dx
-    rel[k:2 * k, 1] = -rel[k:2 * k, 0]  # dy = -dx
-    rel[2 * k:3 * k, 0] = 0.0
-    rel[3 * k:4 * k, 1] = 0.0
-    rel[4 * k:5 * k, 2] = 0.0
-    rel[5 * k:6 * k] = 0.0  # the placing point itself
-    rel[6 * k:7 * k] = rng.integers(-2, 3, size=(k, 3))  # every kind of tie at once
-    rel[7 * k:8 * k, 2] = np.hypot(rel[7 * k:8 * k, 0], rel[7 * k:8 * k, 1])  # on the cone, up to rounding
+    rel[k : 2 * k, 1] = -rel[k : 2 * k, 0]  # dy = -dx
+    rel[2 * k : 3 * k, 0] = 0.0
+    rel[3 * k : 4 * k, 1] = 0.0
+    rel[4 * k : 5 * k, 2] = 0.0
+    rel[5 * k : 6 * k] = 0.0  # the placing point itself
+    rel[6 * k : 7 * k] = rng.integers(-2, 3, size=(k, 3))  # every kind of tie at once
+    rel[7 * k : 8 * k, 2] = np.hypot(rel[7 * k : 8 * k, 0], rel[7 * k : 8 * k, 1])  # on the cone, up to rounding
     rho, reg = region_index(rel)
     rho_ref, reg_ref = region_index_reference(rel)
     assert np.array_equal(reg, reg_ref) and np.array_equal(rho, rho_ref)
@@ -142,13 +142,13 @@ def test_compiled_region_bins_boundaries_as_the_reference(rng):
     rel = rng.normal(size=(8000, 3))
     k = 1000
     rel[:k, 1] = rel[:k, 0]  # dy = dx
-    rel[k:2 * k, 1] = -rel[k:2 * k, 0]  # dy = -dx
-    rel[2 * k:3 * k, 0] = 0.0
-    rel[3 * k:4 * k, 1] = 0.0
-    rel[4 * k:5 * k, 2] = 0.0
-    rel[5 * k:6 * k] = 0.0  # the placing point itself
-    rel[6 * k:7 * k] = rng.integers(-2, 3, size=(k, 3))  # every kind of tie at once
-    rel[7 * k:8 * k, 2] = np.hypot(rel[7 * k:8 * k, 0], rel[7 * k:8 * k, 1])  # on the cone, up to rounding
+    rel[k : 2 * k, 1] = -rel[k : 2 * k, 0]  # dy = -dx
+    rel[2 * k : 3 * k, 0] = 0.0
+    rel[3 * k : 4 * k, 1] = 0.0
+    rel[4 * k : 5 * k, 2] = 0.0
+    rel[5 * k : 6 * k] = 0.0  # the placing point itself
+    rel[6 * k : 7 * k] = rng.integers(-2, 3, size=(k, 3))  # every kind of tie at once
+    rel[7 * k : 8 * k, 2] = np.hypot(rel[7 * k : 8 * k, 0], rel[7 * k : 8 * k, 1])  # on the cone, up to rounding
     got = [_point_region(*r) for r in rel]
     rho_ref, reg_ref = region_index_reference(rel)
     assert np.array_equal([g[1] for g in got], reg_ref) and np.array_equal([g[0] for g in got], rho_ref)
@@ -222,14 +222,20 @@ def test_fast_path_matches_the_reference_on_boundaries_and_ties(rng):
 
 def test_fast_path_matches_the_reference_with_other_settings(clouds, rng):
     op, ap = clouds[("spoon", "pen-holder")]
-    cfg = FeatureConfig(contact_k=7, contact_cell_m=0.004, cage_scale=2.0, cage_centre_scale=1.3,
-                        signature_radius_factor=0.8, empty=-1.0)
+    cfg = FeatureConfig(
+        contact_k=7,
+        contact_cell_m=0.004,
+        cage_scale=2.0,
+        cage_centre_scale=1.3,
+        signature_radius_factor=0.8,
+        empty=-1.0,
+    )
     T = poses_over(120, rng, op)
     assert_same_features(featurize(op, ap, T, cfg), featurize_reference(op, ap, T, cfg))
 
 
 def test_below_table_answers_as_the_below_index(clouds, rng):
-    for op, ap in clouds.values():
+    for _op, ap in clouds.values():
         below = BelowIndex.build(ap, CFG.contact_cell_m)
         table = BelowTable.build(below)
         lo, hi = ap.min(axis=0) - 0.05, ap.max(axis=0) + 0.05
@@ -247,7 +253,7 @@ def test_range_max_is_exact_on_small_grids_and_a_bound_on_large(rng, monkeypatch
     i1, j1 = i0 + rng.integers(0, 6, 3000), j0 + rng.integers(0, 9, 3000)
     truth = []
     for a, b, c, d in zip(np.maximum(i0, 0), np.minimum(i1, 12), np.maximum(j0, 0), np.minimum(j1, 6)):
-        truth.append(max(-5.0, grid[a:b + 1, c:d + 1].max()) if a <= b and c <= d else -5.0)
+        truth.append(max(-5.0, grid[a : b + 1, c : d + 1].max()) if a <= b and c <= d else -5.0)
     truth = np.array(truth)
     assert np.array_equal(RangeMax2D.build(grid, -5.0).query(i0, i1, j0, j1), truth)
     monkeypatch.setattr(range_max, "MAX_CELLS", 20)
@@ -262,9 +268,9 @@ def test_tree_nodes_partition_the_points_with_tight_boxes(rng):
     assert np.array_equal(tree.xyz.T, pts[tree.order])
     for level in range(tree.depth + 1):
         b = tree.starts[level]
-        assert len(b) == 2 ** level + 1 and np.all(np.diff(b) >= 1) and np.diff(b).max() - np.diff(b).min() <= 1
+        assert len(b) == 2**level + 1 and np.all(np.diff(b) >= 1) and np.diff(b).max() - np.diff(b).min() <= 1
         for node in (0, len(b) - 2):
-            part = tree.xyz[:, b[node]:b[node + 1]]
+            part = tree.xyz[:, b[node] : b[node + 1]]
             assert np.array_equal(tree.lo[level][:, node], part.min(axis=1))
             assert np.array_equal(tree.hi[level][:, node], part.max(axis=1))
         if level < tree.depth:
@@ -299,8 +305,9 @@ def test_bad_input(clouds):
     with pytest.raises(FeatureError, match="contact_k"):
         FeatureConfig(contact_k=5000)
     sheared = np.stack([np.eye(4), make_pose(np.diag([1.0, 1.0, 1.2]))])
-    with pytest.raises(FeatureError,
-                       match=r"placement 1 \(of 2\) is not a rigid transform .*expected an orthonormal rotation"):
+    with pytest.raises(
+        FeatureError, match=r"placement 1 \(of 2\) is not a rigid transform .*expected an orthonormal rotation"
+    ):
         featurize(op, ap, sheared, CFG)
     with pytest.raises(FeatureError, match="placement 0 .* last row"):
         featurize(op, ap, np.diag([1.0, 1.0, 1.0, 2.0]), CFG)
@@ -312,6 +319,7 @@ def test_a_wrong_area_index_is_refused(clouds):
         featurize(op, ap, np.eye(4), CFG, BelowIndex.build(ap, CFG.contact_cell_m))
     with pytest.raises(FeatureError, match="index was built for other area points"):
         featurize(op, ap, np.eye(4), CFG, AreaIndex.build(ap[:-1], CFG.contact_cell_m))
-    with pytest.raises(FeatureError,
-                       match=r"index was built with cells of 0.02 m, the config's contact_cell_m is 0.01 m"):
+    with pytest.raises(
+        FeatureError, match=r"index was built with cells of 0.02 m, the config's contact_cell_m is 0.01 m"
+    ):
         featurize(op, ap, np.eye(4), CFG, AreaIndex.build(ap, 0.02))

@@ -63,15 +63,18 @@ def test_grasp_order_tool_down_first_and_every_tilt_early():
     z = [float(np.asarray(plate.grasps[i].T_object_tcp)[2, 2]) for i in order]
     first_turn = z[: len(set(np.round(z, 2)))]
     assert first_turn == sorted(first_turn)  # one of each tilt, most nearly down first ...
-    assert len({n.split("-t")[-1] if "-t" in n else "0" for n in names[:len(first_turn)]}) == len(first_turn)
+    assert len({n.split("-t")[-1] if "-t" in n else "0" for n in names[: len(first_turn)]}) == len(first_turn)
     assert names[0].endswith("-t+75")  # ... then the next azimuth of each
 
 
 def test_when_no_grasp_works_the_reasons_are_counted(planner):
     plate, flat = get_shape("plate", "object"), get_shape("flat", "area")
     far = make_pose(t=[1.2, 0.0, 0.0])  # 1.8 m from the base: nothing reaches it
-    with pytest.raises(PlanningError, match=r"^descent: unreachable: none of the 56 grasp\(s\) of 'plate' puts the tool "
-                                            r"within reach of the placement$"):
+    with pytest.raises(
+        PlanningError,
+        match=r"^descent: unreachable: none of the 56 grasp\(s\) of 'plate' puts the tool "
+        r"within reach of the placement$",
+    ):
         plan_with_any_grasp(planner, VIPER_S850_READY_Q, T_BASE_FLAT, flat, plate, far)
     # standing on its rim 1 cm into the board: every grasp within reach fails on the descent
     sunk = make_pose(rot_x(np.pi / 2), [0.0, 0.0, plate.bounds[1, 0] - 0.01])

@@ -25,8 +25,16 @@ from placebot.shapes.grasp_set import (
 )
 from placebot.shapes.registry import OBJECT_NAMES, get_shape
 
-OWN = {"plate": "rim", "mug": "rim", "martini": "stem", "bowl": "rim", "candy-cane": "shaft", "disc": "edge",
-       "spoon": "handle", "tuning-fork": "handle"}
+OWN = {
+    "plate": "rim",
+    "mug": "rim",
+    "martini": "stem",
+    "bowl": "rim",
+    "candy-cane": "shaft",
+    "disc": "edge",
+    "spoon": "handle",
+    "tuning-fork": "handle",
+}
 NAME = re.compile(r"^[a-z]+(-s[+-]\d{3})?(-az\d{3}(-t[+-]\d{2})?)?$")
 
 
@@ -57,8 +65,12 @@ def test_fingers_and_body_clear_the_object(name):
     for g in obj.grasps:
         T = np.asarray(g.T_object_tcp)
         local = (pts - T[:3, 3]) @ T[:3, :3]
-        in_patch = ((local[:, 0] >= FINGER_PATCH_X_M[0]) & (local[:, 0] <= FINGER_PATCH_X_M[1])
-                    & (local[:, 2] >= FINGER_PATCH_Z_M[0]) & (local[:, 2] <= FINGER_PATCH_Z_M[1]))
+        in_patch = (
+            (local[:, 0] >= FINGER_PATCH_X_M[0])
+            & (local[:, 0] <= FINGER_PATCH_X_M[1])
+            & (local[:, 2] >= FINGER_PATCH_Z_M[0])
+            & (local[:, 2] <= FINGER_PATCH_Z_M[1])
+        )
         y = np.abs(local[in_patch, 1])
         inside = (y > g.width_m / 2 + 3e-4) & (y < g.width_m / 2 + FINGER_THICKNESS_M - 3e-4)
         assert not inside.any(), (g.name, y[inside][:5])
@@ -92,8 +104,10 @@ def test_variants_are_the_own_grasp_turned_and_tilted():
 
 
 def test_line_intervals_and_the_pinched_extent():
-    parts = [box_between((-0.005, -0.01, -0.01), (0.005, 0.01, 0.01)),  # 1 cm thick along x
-             box_between((0.03, -0.01, -0.01), (0.04, 0.01, 0.01))]  # 2.5 cm beyond it
+    parts = [
+        box_between((-0.005, -0.01, -0.01), (0.005, 0.01, 0.01)),  # 1 cm thick along x
+        box_between((0.03, -0.01, -0.01), (0.04, 0.01, 0.01)),
+    ]  # 2.5 cm beyond it
     origins = np.array([[-0.1, 0.0, 0.0], [-0.1, 0.0, 0.5]])
     iv = line_intervals(parts, origins, np.array([1.0, 0.0, 0.0]))
     assert np.allclose(iv[0], [(0.095, 0.105), (0.13, 0.14)]) and iv[1] == []

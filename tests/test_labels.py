@@ -16,7 +16,18 @@ def test_one_rule_per_study_pair():
 
 def test_axis_directions(test_box):
     flat = get_shape("flat", "area")
-    T = np.stack([make_pose(R) for R in (np.eye(3), rot_x(np.pi), rot_x(np.pi / 2), rot_z(np.pi / 2) @ rot_x(np.pi / 2), rot_x(np.deg2rad(30)))])
+    T = np.stack(
+        [
+            make_pose(R)
+            for R in (
+                np.eye(3),
+                rot_x(np.pi),
+                rot_x(np.pi / 2),
+                rot_z(np.pi / 2) @ rot_x(np.pi / 2),
+                rot_x(np.deg2rad(30)),
+            )
+        ]
+    )
     hold = lambda d, deg: Axis(d, deg).holds(test_box, flat, T).tolist()  # noqa: E731
     assert hold("up", 15) == [True, False, False, False, False]
     assert hold("up", 31) == [True, False, False, False, True]
@@ -32,7 +43,9 @@ def test_inside_region_and_errors(test_box):
     assert Inside("surface", "lowest").holds(test_box, flat, T).tolist() == [True, False]
     with pytest.raises(LabelError, match=r"area 'flat' has no region 'cup'; it has: 'surface'"):
         Inside("cup").holds(test_box, flat, T)
-    with pytest.raises(LabelError, match="unknown axis direction 'sideways'; valid: 'up', 'down', 'vertical', 'horizontal', 'x'"):
+    with pytest.raises(
+        LabelError, match="unknown axis direction 'sideways'; valid: 'up', 'down', 'vertical', 'horizontal', 'x'"
+    ):
         Axis("sideways", 10)  # type: ignore[arg-type]
     with pytest.raises(LabelError, match="unknown object point 'top'; valid: 'com', 'lowest'"):
         Inside("cup", "top")  # type: ignore[arg-type]

@@ -5,8 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from placebot.learning import (LearningError, shared_objective, solve_shared_fast, solve_shared_qp, svm_objective,
-                               train_independent, train_joint, train_svm)
+from placebot.learning import (
+    LearningError,
+    shared_objective,
+    solve_shared_fast,
+    solve_shared_qp,
+    svm_objective,
+    train_independent,
+    train_joint,
+    train_svm,
+)
 from placebot.learning.regularizer import R_value, project_K, split_SB
 
 

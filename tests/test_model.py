@@ -43,7 +43,9 @@ def test_load_errors(tmp_path):
         load_model(tmp_path / "nope.npz")
     junk = tmp_path / "junk.npz"
     junk.write_bytes(b"hello")
-    with pytest.raises(LearningError, match=r"is not a placebot model file \(expected an .npz written by 'placebot train'\)"):
+    with pytest.raises(
+        LearningError, match=r"is not a placebot model file \(expected an .npz written by 'placebot train'\)"
+    ):
         load_model(junk)
     other = tmp_path / "other.npz"
     np.savez(other, meta_json=np.array(json.dumps({"magic": "something-else"})))
@@ -64,11 +66,31 @@ def test_train_command_on_a_built_dataset(tmp_path, capsys):
     from placebot.dataset.pairs import Pair
 
     pair = Pair("plate", "flat")
-    build_dataset(tmp_path, [pair], ["train", "test"], workers=1,
-                  settings=LabelSettings(candidates=CandidateConfig(num_locations=12)), show_progress=False)
+    build_dataset(
+        tmp_path,
+        [pair],
+        ["train", "test"],
+        workers=1,
+        settings=LabelSettings(candidates=CandidateConfig(num_locations=12)),
+        show_progress=False,
+    )
     out = tmp_path / "model.npz"
-    assert main(["train", "--data", str(tmp_path), "--method", "independent", "--train-pairs", "plate:flat",
-                 "--out", str(out)]) == 0
+    assert (
+        main(
+            [
+                "train",
+                "--data",
+                str(tmp_path),
+                "--method",
+                "independent",
+                "--train-pairs",
+                "plate:flat",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert "independent model on 1 tasks" in capsys.readouterr().out
     from placebot.features import FEATURE_VERSION
 
@@ -76,6 +98,8 @@ def test_train_command_on_a_built_dataset(tmp_path, capsys):
     with np.load(tmp_path / "plate__flat__test.npz") as z:
         scores = model.scores(z["features"], "plate:flat")
         assert z["valid"][np.argmax(scores)]  # a valid placement first, on the unseen test split
-    assert main(["train", "--data", str(tmp_path), "--method", "shared", "--train-pairs", "mug:flat",
-                 "--out", str(out)]) == 2
+    assert (
+        main(["train", "--data", str(tmp_path), "--method", "shared", "--train-pairs", "mug:flat", "--out", str(out)])
+        == 2
+    )
     assert "no pair file" in capsys.readouterr().err

@@ -90,38 +90,63 @@ def test_limits_in_degrees_and_narrowing():
     narrow.check_within(L)
     assert narrow.contains(np.radians([165, 0, 0, 0, 0, 0])) == np.False_
     wide = L.replace(lower_rad=tuple(np.radians([-175, -190, -29, -190, -120, -360])))
-    with pytest.raises(JointLimitsError, match=r"^joint 'joint_1' position limits \[-175\.00, 170\.00\] deg widen the "
-                       r"robot's \[-170\.00, 170\.00\] deg; a configuration may only narrow them$"):
+    with pytest.raises(
+        JointLimitsError,
+        match=r"^joint 'joint_1' position limits \[-175\.00, 170\.00\] deg widen the "
+        r"robot's \[-170\.00, 170\.00\] deg; a configuration may only narrow them$",
+    ):
         wide.check_within(L)
     fast = L.replace(velocity_rad_s=tuple(np.radians([250, 250, 300, 375, 375, 600])))
-    with pytest.raises(JointLimitsError, match=r"^joint 'joint_3' velocity limit 300\.00 deg/s exceeds the robot's "
-                       r"250\.00 deg/s; a configuration may only narrow it$"):
+    with pytest.raises(
+        JointLimitsError,
+        match=r"^joint 'joint_3' velocity limit 300\.00 deg/s exceeds the robot's "
+        r"250\.00 deg/s; a configuration may only narrow it$",
+    ):
         fast.check_within(L)
-    with pytest.raises(JointLimitsError, match=r"joint 'joint_2' lower limit 50\.00 deg must be below its upper limit "
-                       r"45\.00 deg"):
+    with pytest.raises(
+        JointLimitsError,
+        match=r"joint 'joint_2' lower limit 50\.00 deg must be below its upper limit "
+        r"45\.00 deg",
+    ):
         L.replace(lower_rad=tuple(np.radians([-170, 50, -29, -190, -120, -360])))
-    with pytest.raises(JointLimitsError,
-                       match=r"^JointLimits\.velocity_rad_s has 5 values; expected 6, one per joint$"):
+    with pytest.raises(
+        JointLimitsError, match=r"^JointLimits\.velocity_rad_s has 5 values; expected 6, one per joint$"
+    ):
         L.replace(velocity_rad_s=(1.0,) * 5)
-    with pytest.raises(JointLimitsError, match=r"^JointLimits\.velocity_rad_s of joint 'joint_6' must be positive, "
-                       r"got 0\.0$"):
+    with pytest.raises(
+        JointLimitsError,
+        match=r"^JointLimits\.velocity_rad_s of joint 'joint_6' must be positive, "
+        r"got 0\.0$",
+    ):
         L.replace(velocity_rad_s=(1.0,) * 5 + (0.0,))
-    with pytest.raises(JointLimitsError, match=r"^unknown JointLimits field\(s\) 'speed'; valid: 'lower_rad', "
-                       r"'upper_rad', 'velocity_rad_s'$"):
+    with pytest.raises(
+        JointLimitsError,
+        match=r"^unknown JointLimits field\(s\) 'speed'; valid: 'lower_rad', "
+        r"'upper_rad', 'velocity_rad_s'$",
+    ):
         L.replace(speed=(1.0,) * 6)
     with pytest.raises(JointLimitsError, match=r"^JointLimits\.names must be distinct non-empty joint names"):
         JointLimits(("a", "a"), (0, 0), (1, 1), (1, 1))
 
 
 def test_joint_vector_checks(robot):
-    with pytest.raises(JointError, match=r"^q has 5 values; expected 6 joint angles \[rad\] for 'joint_1', 'joint_2', "
-                       r"'joint_3', 'joint_4', 'joint_5', 'joint_6'$"):
+    with pytest.raises(
+        JointError,
+        match=r"^q has 5 values; expected 6 joint angles \[rad\] for 'joint_1', 'joint_2', "
+        r"'joint_3', 'joint_4', 'joint_5', 'joint_6'$",
+    ):
         robot.fk(np.zeros(5))
-    with pytest.raises(JointError, match=r"^q has non-finite values \(NaN or inf\) for 'joint_2', 'joint_6'; "
-                       r"expected finite joint angles \[rad\]$"):
+    with pytest.raises(
+        JointError,
+        match=r"^q has non-finite values \(NaN or inf\) for 'joint_2', 'joint_6'; "
+        r"expected finite joint angles \[rad\]$",
+    ):
         robot.fk([0, np.nan, 0, 0, 0, np.inf])
-    with pytest.raises(JointError, match=r"^q: joint 'joint_5' = 130\.00 deg is outside its limits "
-                       r"\[-120\.00, 120\.00\] deg$"):
+    with pytest.raises(
+        JointError,
+        match=r"^q: joint 'joint_5' = 130\.00 deg is outside its limits "
+        r"\[-120\.00, 120\.00\] deg$",
+    ):
         robot.fk(np.radians([0, 0, 0, 0, 130, 0]))
     with pytest.raises(JointError, match=r"^q is not numeric: "):
         robot.fk(["a"] * 6)
@@ -144,8 +169,11 @@ def test_robot_model_frames_and_fk(robot):
     assert np.allclose(robot.fk_many(Q, "tcp")[1], robot.fk(Q[1], "tcp"))
     with pytest.raises(RobotModelError, match=r"^unknown frame 'flange0'; valid: 'base_link', 'link_1', "):
         robot.fk(np.zeros(6), "flange0")
-    with pytest.raises(RobotModelError, match=r"^frame 'link_3' is not fixed to the flange; frames fixed to it: "
-                       r"'link_6', 'tool0', 'gripper_base', 'finger_left', 'finger_right', 'tcp'$"):
+    with pytest.raises(
+        RobotModelError,
+        match=r"^frame 'link_3' is not fixed to the flange; frames fixed to it: "
+        r"'link_6', 'tool0', 'gripper_base', 'finger_left', 'finger_right', 'tcp'$",
+    ):
         robot.T_tool0("link_3")
 
 
@@ -163,8 +191,11 @@ def test_jacobian_matches_finite_differences(robot):
         assert np.allclose([W[2, 1], W[0, 2], W[1, 0]], J[3:, i], atol=1e-6)
     J_local = robot.jacobian(q, "tcp", reference="local")
     assert np.allclose(J_local[:3], T[:3, :3].T @ J[:3])
-    with pytest.raises(RobotModelError, match=r"^unknown Jacobian reference 'base'; valid: 'local_world_aligned', "
-                       r"'local', 'world'$"):
+    with pytest.raises(
+        RobotModelError,
+        match=r"^unknown Jacobian reference 'base'; valid: 'local_world_aligned', "
+        r"'local', 'world'$",
+    ):
         robot.jacobian(q, reference="base")
 
 
@@ -180,27 +211,34 @@ def test_robot_model_options_and_bad_files(tmp_path):
     assert np.allclose((np.linalg.inv(closed.fk(VIPER_S850_READY_Q)) @ d.oMf[left].homogeneous)[:3, 3], 0.0)
     narrow = VIPER_S850_JOINT_LIMITS.replace(upper_rad=tuple(np.radians([90, 45, 256, 190, 120, 360])))
     assert RobotModel(limits=narrow).limits == narrow
-    with pytest.raises(JointError,
-                       match=r"^q: joint 'joint_1' = 100\.00 deg is outside its limits \[-170\.00, 90\.00\]"):
+    with pytest.raises(
+        JointError, match=r"^q: joint 'joint_1' = 100\.00 deg is outside its limits \[-170\.00, 90\.00\]"
+    ):
         RobotModel(limits=narrow).fk(np.radians([100, 0, 0, 0, 0, 0]))
     with pytest.raises(JointLimitsError, match=r"^joint 'joint_1' position limits \[-180\.00, 170\.00\] deg widen"):
-        RobotModel(limits=VIPER_S850_JOINT_LIMITS.replace(
-            lower_rad=tuple(np.radians([-180, -190, -29, -190, -120, -360]))))
+        RobotModel(
+            limits=VIPER_S850_JOINT_LIMITS.replace(lower_rad=tuple(np.radians([-180, -190, -29, -190, -120, -360])))
+        )
     with pytest.raises(RobotModelError, match=r"^limits must be a JointLimits, got dict$"):
         RobotModel(limits={"lower_rad": (0,) * 6})
-    with pytest.raises(RobotModelError,
-                       match=r"^gripper_opening_m must be a number of metres in \[0, 0\.05\], got 0\.06$"):
+    with pytest.raises(
+        RobotModelError, match=r"^gripper_opening_m must be a number of metres in \[0, 0\.05\], got 0\.06$"
+    ):
         RobotModel(gripper_opening_m=0.06)
     missing = tmp_path / "nope.urdf"
-    with pytest.raises(RobotModelError,
-                       match=r"^URDF file '.*nope\.urdf' does not exist; expected a robot description"):
+    with pytest.raises(
+        RobotModelError, match=r"^URDF file '.*nope\.urdf' does not exist; expected a robot description"
+    ):
         RobotModel(missing)
     corrupt = tmp_path / "corrupt.urdf"
     corrupt.write_text("<robot name='x'><link name='a'>", encoding="utf-8")
     with pytest.raises(RobotModelError, match=r"^cannot read URDF '.*corrupt\.urdf': "):
         RobotModel(corrupt)
-    with pytest.raises(RobotModelError, match=r"^URDF '.*gripper\.urdf' has joints 'finger_left_joint', "
-                       r"'finger_right_joint'; expected the arm joints 'joint_1', "):
+    with pytest.raises(
+        RobotModelError,
+        match=r"^URDF '.*gripper\.urdf' has joints 'finger_left_joint', "
+        r"'finger_right_joint'; expected the arm joints 'joint_1', ",
+    ):
         RobotModel(URDF_DIR / "gripper.urdf")
 
 
@@ -277,10 +315,13 @@ def test_ik_tool0_and_singularities(robot, ik):
 
 def test_ik_unreachable_and_outside_limits(robot, ik):
     far = make_pose(rot_x(np.pi), [1.5, 0.0, 0.3])
-    with pytest.raises(UnreachableError, match=r"^no IK solution within the joint limits for T_base_tcp = "
-                       r"\[\[1\.0000, 0\.0000, 0\.0000, 1\.5000\], \[0\.0000, -1\.0000, (-)?0\.0000, 0\.0000\], "
-                       r"\[0\.0000, 0\.0000, -1\.0000, 0\.3000\], \[0\.0000, 0\.0000, 0\.0000, 1\.0000\]\]; "
-                       r"best residual 0\.[0-9]{4} m, [0-9]\.[0-9]{4} rad$") as info:
+    with pytest.raises(
+        UnreachableError,
+        match=r"^no IK solution within the joint limits for T_base_tcp = "
+        r"\[\[1\.0000, 0\.0000, 0\.0000, 1\.5000\], \[0\.0000, -1\.0000, (-)?0\.0000, 0\.0000\], "
+        r"\[0\.0000, 0\.0000, -1\.0000, 0\.3000\], \[0\.0000, 0\.0000, 0\.0000, 1\.0000\]\]; "
+        r"best residual 0\.[0-9]{4} m, [0-9]\.[0-9]{4} rad$",
+    ) as info:
         ik.solve(far, VIPER_S850_READY_Q)
     residual_m = float(str(info.value).split("best residual ")[1].split(" m")[0])
     assert 0.4 < residual_m < 1.5 - 0.855  # the pose is about 1 m from the shoulder, the reach 0.855 m
@@ -288,9 +329,12 @@ def test_ik_unreachable_and_outside_limits(robot, ik):
     q = np.radians([169.0, -90.0, 180.0, 0.0, 90.0, 0.0])
     T = robot.fk(q, "tcp")
     turned = make_pose(rot_z(0.2)) @ T
-    with pytest.raises(UnreachableError, match=r"best residual [0-9.]+ m, [0-9.]+ rad; [0-9] solution\(s\) exist "
-                       r"outside the limits, e\.g\. joint 'joint_[1-6]' = -?[0-9.]+ deg \(limits \[-?[0-9.]+, "
-                       r"-?[0-9.]+\] deg\)$"):
+    with pytest.raises(
+        UnreachableError,
+        match=r"best residual [0-9.]+ m, [0-9.]+ rad; [0-9] solution\(s\) exist "
+        r"outside the limits, e\.g\. joint 'joint_[1-6]' = -?[0-9.]+ deg \(limits \[-?[0-9.]+, "
+        r"-?[0-9.]+\] deg\)$",
+    ):
         ik.solve_all(turned, "tcp")
 
 
@@ -310,8 +354,11 @@ def test_ik_bad_inputs(robot, ik):
         ik.solve(T, np.zeros(7))
     with pytest.raises(JointError, match=r"^q_current has non-finite values \(NaN or inf\) for 'joint_1'; "):
         ik.solve(T, [np.nan, 0, 0, 0, 0, 0])
-    with pytest.raises(JointError, match=r"^q_current: joint 'joint_3' = -40\.00 deg is outside its limits "
-                       r"\[-29\.00, 256\.00\] deg$"):
+    with pytest.raises(
+        JointError,
+        match=r"^q_current: joint 'joint_3' = -40\.00 deg is outside its limits "
+        r"\[-29\.00, 256\.00\] deg$",
+    ):
         ik.solve(T, np.radians([0, 0, -40, 0, 0, 0]))
     with pytest.raises(RobotModelError, match=r"^unknown frame 'gripper'; valid: 'base_link'"):
         ik.solve(T, VIPER_S850_READY_Q, frame="gripper")

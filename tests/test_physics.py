@@ -96,7 +96,9 @@ def test_exact_inertia_and_distance(test_box, flat):
         assert np.allclose(w.pose(b), make_pose(t=[0.0, 0.0, -0.005]), atol=1e-12)
     m = test_box.mass_kg
     ex, ey, ez = 0.06, 0.04, 0.10
-    assert np.allclose(np.diag(test_box.inertia_kg_m2), [m * (ey**2 + ez**2) / 12, m * (ex**2 + ez**2) / 12, m * (ex**2 + ey**2) / 12])
+    assert np.allclose(
+        np.diag(test_box.inertia_kg_m2), [m * (ey**2 + ez**2) / 12, m * (ex**2 + ez**2) / 12, m * (ex**2 + ey**2) / 12]
+    )
 
 
 def test_every_convex_part_is_simulated():

@@ -178,8 +178,11 @@ def test_plan_to_json(plans):
 def test_out_of_reach_placement_is_rejected(planner, plate, rack, valid_plate_placements):
     """Acceptance: an out-of-reach placement is rejected with a reason."""
     far = make_pose(t=[1.5, 0.0, 0.0])
-    with pytest.raises(PlanningError, match=r"^descent: unreachable: the placement puts the tool out of reach: no IK "
-                                            r"solution within the joint limits for T_base_tcp = \[\[.*"):
+    with pytest.raises(
+        PlanningError,
+        match=r"^descent: unreachable: the placement puts the tool out of reach: no IK "
+        r"solution within the joint limits for T_base_tcp = \[\[.*",
+    ):
         planner.plan(VIPER_S850_READY_Q, far, rack, plate, valid_plate_placements[0])
 
 
@@ -187,9 +190,12 @@ def test_placement_into_the_rack_is_a_descent_collision(planner, plans, plate, r
     T, _ = _planned(plans)[0]
     sunk = T.copy()
     sunk[2, 3] -= 0.005  # 5 mm lower: the plate's rim into the grid wires it stood on
-    with pytest.raises(PlanningError, match=r"^descent: collision between held:plate:\w+ and area:rack-1:\w+ "
-                                            r"at t=\d\.\d{3} s \(distance -?\d\.\d\d mm, clearance 0\.20 mm, s=\d\.\d{3} "
-                                            r"of the line\)"):
+    with pytest.raises(
+        PlanningError,
+        match=r"^descent: collision between held:plate:\w+ and area:rack-1:\w+ "
+        r"at t=\d\.\d{3} s \(distance -?\d\.\d\d mm, clearance 0\.20 mm, s=\d\.\d{3} "
+        r"of the line\)",
+    ):
         planner.plan(VIPER_S850_READY_Q, T_BASE_RACK, rack, plate, sunk)
 
 
@@ -205,27 +211,38 @@ def test_fallback_directions(robot):
     assert np.allclose(plan.insertion_direction, [0.0, 0.0, 1.0]) and plan.attempts > 2
     assert plan.approach_distance_m == pytest.approx(0.10)
     only = PlaceConfig(insertion_direction=(0.0, 0.0, -1.0), fallback_directions=(side,))
-    with pytest.raises(PlanningError, match=r"^descent: collision between finger_\w+_0 and table at t=0.000 s "
-                                            r".*\(and \d+ other attempt\(s\) failed: .*retreat collision x\d+"):
+    with pytest.raises(
+        PlanningError,
+        match=r"^descent: collision between finger_\w+_0 and table at t=0.000 s "
+        r".*\(and \d+ other attempt\(s\) failed: .*retreat collision x\d+",
+    ):
         plan_place(robot, VIPER_S850_READY_Q, T_BASE_FLAT, flat, mug, UPRIGHT, config=only)
     assert np.allclose(DEFAULT_FALLBACKS[0], np.array([1.0, 0.0, 0.25]) / math.hypot(1.0, 0.25))
 
 
 def test_bad_inputs_get_clear_errors(planner, robot, plate, rack, valid_plate_placements):
     T = valid_plate_placements[0]
-    with pytest.raises(PoseError, match=r"^T_base_area has non-finite entries \(NaN or inf\); expected finite numbers$"):
+    with pytest.raises(
+        PoseError, match=r"^T_base_area has non-finite entries \(NaN or inf\); expected finite numbers$"
+    ):
         planner.plan(VIPER_S850_READY_Q, make_pose(t=[np.nan, 0.0, 0.0]), rack, plate, T)
     skew = T.copy()
     skew[:3, :3] *= 1.1
-    with pytest.raises(PoseError, match=r"^T_area_object rotation is not rigid \(\|R\^T R - I\| = 2\.10e-01, det = 1\.331\); "
-                                        r"expected an orthonormal rotation with determinant \+1$"):
+    with pytest.raises(
+        PoseError,
+        match=r"^T_area_object rotation is not rigid \(\|R\^T R - I\| = 2\.10e-01, det = 1\.331\); "
+        r"expected an orthonormal rotation with determinant \+1$",
+    ):
         planner.plan(VIPER_S850_READY_Q, T_BASE_RACK, rack, plate, skew)
     with pytest.raises(PoseError, match=r"^T_area_object has shape \(3, 4\); expected a 4x4 homogeneous matrix$"):
         planner.plan(VIPER_S850_READY_Q, T_BASE_RACK, rack, plate, T[:3])
     with pytest.raises(JointError, match=r"^q_current has 5 values; expected 6 joint angles \[rad\] for 'joint_1', "):
         planner.plan(VIPER_S850_READY_Q[:5], T_BASE_RACK, rack, plate, T)
-    with pytest.raises(JointError, match=r"^q_current: joint 'joint_2' = 60.00 deg is outside its limits "
-                                         r"\[-190.00, 45.00\] deg$"):
+    with pytest.raises(
+        JointError,
+        match=r"^q_current: joint 'joint_2' = 60.00 deg is outside its limits "
+        r"\[-190.00, 45.00\] deg$",
+    ):
         planner.plan(np.radians([0.0, 60.0, 180.0, 0.0, 90.0, 0.0]), T_BASE_RACK, rack, plate, T)
     with pytest.raises(JointError, match=r"^q_current has non-finite values \(NaN or inf\) for 'joint_3'"):
         planner.plan([0.0, -1.5, np.nan, 0.0, 1.5, 0.0], T_BASE_RACK, rack, plate, T)
@@ -245,14 +262,18 @@ def test_place_config_validation():
     assert cfg.directions[0] == (0.0, 0.0, 1.0) and cfg.directions[1:] == DEFAULT_FALLBACKS
     assert PlaceConfig(fallback_directions=((0, 0, 5), (1, 0, 0))).directions == ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0))
     line = cfg.line_limits()
-    assert np.allclose(line.velocity(), 0.5 * cfg.limits.velocity()) and np.allclose(line.jerk(), 0.125 * cfg.limits.jerk())
+    assert np.allclose(line.velocity(), 0.5 * cfg.limits.velocity()) and np.allclose(
+        line.jerk(), 0.125 * cfg.limits.jerk()
+    )
     with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.insertion_direction must not be the zero vector$"):
         PlaceConfig(insertion_direction=(0, 0, 0))
     with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.fallback_directions\[1\] must be 3 finite numbers "):
         PlaceConfig(fallback_directions=((1, 0, 0), (1, 0, np.nan)))
     with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.insertion_direction must be 3 numbers"):
         PlaceConfig(insertion_direction="up")
-    with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.max_approach_m \(0.05\) must be at least approach_m \(0.1\)$"):
+    with pytest.raises(
+        PlaceConfigError, match=r"^PlaceConfig.max_approach_m \(0.05\) must be at least approach_m \(0.1\)$"
+    ):
         PlaceConfig(max_approach_m=0.05)
     with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.line_speed_scale must be a number in \(0, 1\], got 0$"):
         PlaceConfig(line_speed_scale=0)
@@ -263,10 +284,15 @@ def test_place_config_validation():
     assert json.loads(json.dumps(cfg.to_json()))["collision"]["contact_clearance_m"] == 0.0002
     assert cfg.release_widths_m(0.014, 0.05) == pytest.approx((0.024, 0.034, 0.05))
     assert cfg.release_widths_m(0.045, 0.05) == (0.05,)
-    with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.release_margins_m must be one or more numbers of metres "
-                                               r">= 0, got \(0.01, -0.01\)$"):
+    with pytest.raises(
+        PlaceConfigError,
+        match=r"^PlaceConfig.release_margins_m must be one or more numbers of metres "
+        r">= 0, got \(0.01, -0.01\)$",
+    ):
         PlaceConfig(release_margins_m=(0.01, -0.01))
-    with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.release_margins_m must be numbers of metres >= 0, got 0.01$"):
+    with pytest.raises(
+        PlaceConfigError, match=r"^PlaceConfig.release_margins_m must be numbers of metres >= 0, got 0.01$"
+    ):
         PlaceConfig(release_margins_m=0.01)
 
 
@@ -304,6 +330,9 @@ def test_the_daemons_planner_interface(robot):
     assert isinstance(release, GripperStep) and release.action == "open" and release.width_m > mug.grasp.width_m
     with pytest.raises(PlanningError, match=r"^descent: unreachable: "):
         ViperPlanner(robot).plan(VIPER_S850_READY_Q, mug, flat, make_pose(t=[1.7, 0.0, 0.03]), UPRIGHT, (mug.grasp,))
-    with pytest.raises(PlanningError, match=r"^descent: unreachable: none of the 15 grasp\(s\) of 'mug' puts the tool "
-                                            r"within reach of the placement$"):
+    with pytest.raises(
+        PlanningError,
+        match=r"^descent: unreachable: none of the 15 grasp\(s\) of 'mug' puts the tool "
+        r"within reach of the placement$",
+    ):
         ViperPlanner(robot).plan(VIPER_S850_READY_Q, mug, flat, make_pose(t=[1.7, 0.0, 0.03]), UPRIGHT, mug.grasps)

@@ -99,9 +99,15 @@ def test_a_knife_edge_balance_is_not_stable():
     from placebot.shapes.base import Shape
 
     wire = Shape(
-        name="wire", kind="area", frame="test", params={},
-        parts=(rod([-0.2, 0.0, 0.05], [0.2, 0.0, 0.05], 0.002), box_between((-0.21, -0.005, 0.0), (-0.19, 0.005, 0.05)),
-               box_between((0.19, -0.005, 0.0), (0.21, 0.005, 0.05))),
+        name="wire",
+        kind="area",
+        frame="test",
+        params={},
+        parts=(
+            rod([-0.2, 0.0, 0.05], [0.2, 0.0, 0.05], 0.002),
+            box_between((-0.21, -0.005, 0.0), (-0.19, 0.005, 0.05)),
+            box_between((0.19, -0.005, 0.0), (0.21, 0.005, 0.05)),
+        ),
     )
     martini = get_shape("martini", "object")
     T = make_pose(np.eye(3), [0.0, 0.0, 0.052 + 0.0005])

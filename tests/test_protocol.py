@@ -47,45 +47,84 @@ def refused(payload) -> RequestError:
 
 def test_a_minimal_request_gets_the_defaults():
     r = parse({"object": "martini", "area": "stemware-holder"})
-    assert (r.object, r.area, r.top_k, r.verify, r.execute, r.T_base_area) == ("martini", "stemware-holder", 5, True, False, None)
+    assert (r.object, r.area, r.top_k, r.verify, r.execute, r.T_base_area) == (
+        "martini",
+        "stemware-holder",
+        5,
+        True,
+        False,
+        None,
+    )
     assert re.fullmatch(r"auto-\d+", r.request_id)
-    full = parse({"request_id": "r-1", "object": "plate", "area": "flat", "top_k": 10, "verify": False, "execute": True,
-                  "T_base_area": np.eye(4).tolist()})
+    full = parse(
+        {
+            "request_id": "r-1",
+            "object": "plate",
+            "area": "flat",
+            "top_k": 10,
+            "verify": False,
+            "execute": True,
+            "T_base_area": np.eye(4).tolist(),
+        }
+    )
     assert (full.request_id, full.top_k, full.verify, full.execute) == ("r-1", 10, False, True)
     assert np.array_equal(full.T_base_area, np.eye(4))
     jsonschema.validate(full.to_json(), PLACE_REQUEST_SCHEMA)
 
 
-@pytest.mark.parametrize("payload,code,message", [
-    (b"{", "bad_json", r"the payload is not JSON: Expecting property name enclosed in double quotes at line 1 column 2"),
-    (b"\xc3\x28", "bad_json", r"the payload is not UTF-8 text \(byte 0\)"),
-    (b"  ", "bad_json", "the request is empty"),
-    (b'"martini"', "bad_request", "the request must be a JSON object, got a string"),
-    (b'{"object": "plate", "object": "mug", "area": "flat"}', "bad_request", "the key 'object' appears twice"),
-    (b"x" * 1025, "payload_too_large", r"the request is 1025 bytes; the limit is 1024 bytes"),
-])
+@pytest.mark.parametrize(
+    "payload,code,message",
+    [
+        (
+            b"{",
+            "bad_json",
+            r"the payload is not JSON: Expecting property name enclosed in double quotes at line 1 column 2",
+        ),
+        (b"\xc3\x28", "bad_json", r"the payload is not UTF-8 text \(byte 0\)"),
+        (b"  ", "bad_json", "the request is empty"),
+        (b'"martini"', "bad_request", "the request must be a JSON object, got a string"),
+        (b'{"object": "plate", "object": "mug", "area": "flat"}', "bad_request", "the key 'object' appears twice"),
+        (b"x" * 1025, "payload_too_large", r"the request is 1025 bytes; the limit is 1024 bytes"),
+    ],
+)
 def test_unparsable_requests(payload, code, message):
     e = refused(payload)
     assert e.code == code and e.request_id is None
     assert re.search(message, e.message), e.message
 
 
-@pytest.mark.parametrize("fields,code,message", [
-    ({"objekt": "plate"}, "bad_request",
-     "unknown field\\(s\\) 'objekt'; accepted fields: 'request_id', 'object', 'area', 'top_k', 'verify', 'execute', 'plan', 'grasp', 'T_base_area'"),
-    ({"object": None}, "bad_request", "object must be a string, got null"),
-    ({"area": ["flat"]}, "bad_request", "area must be a string, got an array"),
-    ({"object": "teapot"}, "unknown_object",
-     "unknown object 'teapot'; valid objects: 'plate', 'mug', 'martini', 'bowl', 'candy-cane', 'disc', 'spoon', 'tuning-fork'"),
-    ({"area": "attic"}, "unknown_area", "unknown area 'attic'; configured areas: 'flat', 'stemware-holder'"),
-    ({"top_k": 11}, "bad_request", r"top_k must be an integer in \[1, 10\], got an integer 11"),
-    ({"top_k": 2.0}, "bad_request", r"top_k must be an integer in \[1, 10\], got a number 2.0"),
-    ({"top_k": True}, "bad_request", r"top_k must be an integer in \[1, 10\], got a boolean True"),
-    ({"verify": 1}, "bad_request", "verify must be true or false, got an integer 1"),
-    ({"T_base_area": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]}, "bad_request", "T_base_area must be a 4x4 array of numbers"),
-    ({"T_base_area": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]}, "bad_pose",
-     r"T_base_area last row is \[0.0, 0.0, 1.0, 1.0\]; expected \[0, 0, 0, 1\]"),
-])
+@pytest.mark.parametrize(
+    "fields,code,message",
+    [
+        (
+            {"objekt": "plate"},
+            "bad_request",
+            "unknown field\\(s\\) 'objekt'; accepted fields: 'request_id', 'object', 'area', 'top_k', 'verify', 'execute', 'plan', 'grasp', 'T_base_area'",
+        ),
+        ({"object": None}, "bad_request", "object must be a string, got null"),
+        ({"area": ["flat"]}, "bad_request", "area must be a string, got an array"),
+        (
+            {"object": "teapot"},
+            "unknown_object",
+            "unknown object 'teapot'; valid objects: 'plate', 'mug', 'martini', 'bowl', 'candy-cane', 'disc', 'spoon', 'tuning-fork'",
+        ),
+        ({"area": "attic"}, "unknown_area", "unknown area 'attic'; configured areas: 'flat', 'stemware-holder'"),
+        ({"top_k": 11}, "bad_request", r"top_k must be an integer in \[1, 10\], got an integer 11"),
+        ({"top_k": 2.0}, "bad_request", r"top_k must be an integer in \[1, 10\], got a number 2.0"),
+        ({"top_k": True}, "bad_request", r"top_k must be an integer in \[1, 10\], got a boolean True"),
+        ({"verify": 1}, "bad_request", "verify must be true or false, got an integer 1"),
+        (
+            {"T_base_area": [[1, 0, 0], [0, 1, 0], [0, 0, 1]]},
+            "bad_request",
+            "T_base_area must be a 4x4 array of numbers",
+        ),
+        (
+            {"T_base_area": [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 1, 1]]},
+            "bad_pose",
+            r"T_base_area last row is \[0.0, 0.0, 1.0, 1.0\]; expected \[0, 0, 0, 1\]",
+        ),
+    ],
+)
 def test_invalid_fields_name_the_field_and_echo_the_id(fields, code, message):
     req = {"request_id": "id-7", "object": "plate", "area": "flat"} | fields
     e = refused(req)
@@ -99,13 +138,18 @@ def test_invalid_fields_name_the_field_and_echo_the_id(fields, code, message):
             jsonschema.validate(req, PLACE_REQUEST_SCHEMA)
 
 
-@pytest.mark.parametrize("text,field", [
-    (b'{"request_id": "n", "object": "plate", "area": "flat", "top_k": NaN}', "top_k"),
-    (b'{"request_id": "n", "object": "plate", "area": "flat", "top_k": -Infinity}', "top_k"),
-    (b'{"request_id": "n", "object": "plate", "area": "flat", "top_k": 1e999}', "top_k"),
-    (b'{"request_id": "n", "object": "plate", "area": "flat", "T_base_area": [[NaN,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}',
-     "T_base_area"),
-])
+@pytest.mark.parametrize(
+    "text,field",
+    [
+        (b'{"request_id": "n", "object": "plate", "area": "flat", "top_k": NaN}', "top_k"),
+        (b'{"request_id": "n", "object": "plate", "area": "flat", "top_k": -Infinity}', "top_k"),
+        (b'{"request_id": "n", "object": "plate", "area": "flat", "top_k": 1e999}', "top_k"),
+        (
+            b'{"request_id": "n", "object": "plate", "area": "flat", "T_base_area": [[NaN,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}',
+            "T_base_area",
+        ),
+    ],
+)
 def test_non_finite_numbers(text, field):
     e = refused(text)
     assert e.code == "non_finite" and e.request_id == "n"
@@ -130,8 +174,14 @@ def test_error_reply_knows_only_documented_codes():
 
 def test_strict_json():
     assert loads(b'{"a": [1, 2.5, "\xc3\xa9"]}') == {"a": [1, 2.5, "é"]}
-    for bad, kind in ((b'{"a": NaN}', "non_finite"), (b"[Infinity]", "non_finite"), (b"[1e400]", "non_finite"),
-                      (b'{"a": 1, "a": 1}', "duplicate"), (b"[", "json"), (b"\xff", "json")):
+    for bad, kind in (
+        (b'{"a": NaN}', "non_finite"),
+        (b"[Infinity]", "non_finite"),
+        (b"[1e400]", "non_finite"),
+        (b'{"a": 1, "a": 1}', "duplicate"),
+        (b"[", "json"),
+        (b"\xff", "json"),
+    ):
         with pytest.raises(PayloadError) as e:
             loads(bad)
         assert e.value.kind == kind, bad
@@ -149,7 +199,9 @@ def test_arm_payloads_round_trip_and_follow_their_schemas():
     d = encode_joint_state(st)
     jsonschema.validate(d, ARM_SCHEMAS["joint_state"])
     back = decode_joint_state(dumps(d))
-    assert back.joint_names == NAMES and np.array_equal(back.position_rad, st.position_rad) and back.trajectory_id == "t-1"
+    assert (
+        back.joint_names == NAMES and np.array_equal(back.position_rad, st.position_rad) and back.trajectory_id == "t-1"
+    )
     traj = JointTrajectory(NAMES, [0.0, 0.5, 1.0], np.zeros((3, 6)), np.zeros((3, 6)))
     req = encode_trajectory_request("t-2", traj)
     jsonschema.validate(req, ARM_SCHEMAS["trajectory_request"])
@@ -172,9 +224,20 @@ def test_arm_payloads_round_trip_and_follow_their_schemas():
 def test_malformed_arm_payloads():
     with pytest.raises(ArmProtocolError, match="joint state misses the field 'joint_names'"):
         decode_joint_state(b'{"stamp_s": 1}')
-    with pytest.raises(ArmProtocolError, match=r"position_rad \(2,\) and velocity_rad_s \(6,\) must match 6 joint names"):
-        decode_joint_state(dumps({"stamp_s": 1, "joint_names": list(NAMES), "position_rad": [0, 0],
-                                  "velocity_rad_s": [0] * 6, "moving": False}))
+    with pytest.raises(
+        ArmProtocolError, match=r"position_rad \(2,\) and velocity_rad_s \(6,\) must match 6 joint names"
+    ):
+        decode_joint_state(
+            dumps(
+                {
+                    "stamp_s": 1,
+                    "joint_names": list(NAMES),
+                    "position_rad": [0, 0],
+                    "velocity_rad_s": [0] * 6,
+                    "moving": False,
+                }
+            )
+        )
     with pytest.raises(ArmProtocolError, match="trajectory status state 'flying' is unknown; valid: 'accepted'"):
         decode_trajectory_status(b'{"trajectory_id": "t", "state": "flying", "stamp_s": 0}')
     with pytest.raises(ArmProtocolError, match=r"trajectory request: the payload holds NaN"):
@@ -183,7 +246,9 @@ def test_malformed_arm_payloads():
         node_error("oops", "x")
     with pytest.raises(TrajectoryFormatError, match="time_from_start_s must start at >= 0 s and increase strictly"):
         JointTrajectory(NAMES, [0.0, 0.0], np.zeros((2, 6)))
-    with pytest.raises(TrajectoryFormatError, match=r"position_rad must have shape \(2, 6\) \(waypoints x joints\), got \(2, 5\)"):
+    with pytest.raises(
+        TrajectoryFormatError, match=r"position_rad must have shape \(2, 6\) \(waypoints x joints\), got \(2, 5\)"
+    ):
         JointTrajectory(NAMES, [0.0, 1.0], np.zeros((2, 5)))
     with pytest.raises(TrajectoryFormatError, match="position_rad has non-finite values"):
         JointTrajectory(NAMES, [0.0, 1.0], np.full((2, 6), np.inf))
@@ -194,8 +259,10 @@ def test_malformed_arm_payloads():
 # --- docs/protocol.md ------------------------------------------------------------------------
 def _doc_schemas() -> dict:
     text = DOC.read_text()
-    return {m.group(1): json.loads(m.group(2))
-            for m in re.finditer(r"<!-- schema: (\w+) -->\s*```json\n(.*?)```", text, re.DOTALL)}
+    return {
+        m.group(1): json.loads(m.group(2))
+        for m in re.finditer(r"<!-- schema: (\w+) -->\s*```json\n(.*?)```", text, re.DOTALL)
+    }
 
 
 def test_the_document_prints_every_schema_exactly():
@@ -212,8 +279,21 @@ def test_the_document_names_every_key_and_error_code():
     for code in list(ERROR_CODES) + list(NODE_ERROR_CODES):
         assert f"| `{code}` |" in text, code
     sk, ak = ServiceKeys("{prefix}"), ArmKeys("{prefix}", "{node}")
-    for key in (sk.place, sk.status, sk.stop, sk.alive, ak.joint_state, ak.trajectory, ak.trajectory_status, ak.stop,
-                ak.gripper_command, ak.gripper_state, ak.alive, ak.sim_ground_truth, ak.sim_hold):
+    for key in (
+        sk.place,
+        sk.status,
+        sk.stop,
+        sk.alive,
+        ak.joint_state,
+        ak.trajectory,
+        ak.trajectory_status,
+        ak.stop,
+        ak.gripper_command,
+        ak.gripper_state,
+        ak.alive,
+        ak.sim_ground_truth,
+        ak.sim_hold,
+    ):
         assert f"`{key}`" in text, key
 
 

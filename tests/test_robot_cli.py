@@ -80,7 +80,9 @@ def test_plan_with_a_named_or_any_grasp(capsys):
     assert main([*plate, "--grasp", chosen]) == 0
     assert f"grasp {chosen} at " in capsys.readouterr().out.splitlines()[0]
     assert main([*plate, "--grasp", "handle"]) == 2
-    assert "placebot: error: object 'plate' has no grasp 'handle'; valid: rim, rim-az000-t+30" in capsys.readouterr().err
+    assert (
+        "placebot: error: object 'plate' has no grasp 'handle'; valid: rim, rim-az000-t+30" in capsys.readouterr().err
+    )
 
 
 def test_plan_file_inputs(tmp_path, capsys):
@@ -88,24 +90,51 @@ def test_plan_file_inputs(tmp_path, capsys):
     pose.write_text(FLAT_POSE)
     row = tmp_path / "rank_row.json"
     row.write_text(json.dumps({"rank": 1, "T_area_object": json.loads(UPRIGHT)}))
-    assert main(["plan", "--object", "mug", "--area", "flat", "--area-pose", str(pose), "--placement", str(row),
-                 "--json", "--rate-hz", "50"]) == 0
+    assert (
+        main(
+            [
+                "plan",
+                "--object",
+                "mug",
+                "--area",
+                "flat",
+                "--area-pose",
+                str(pose),
+                "--placement",
+                str(row),
+                "--json",
+                "--rate-hz",
+                "50",
+            ]
+        )
+        == 0
+    )
     assert json.loads(capsys.readouterr().out)["segments"][1]["kind"] == "cartesian"
 
 
 @pytest.mark.parametrize(
     "args, message",
     [
-        (["--area-pose", '[[1,0,0,NaN],[0,1,0,0],[0,0,1,0.03],[0,0,0,1]]'],
-         "--area-pose has non-finite entries (NaN or inf); expected finite numbers"),
-        (["--placement", '[[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]'],
-         "--placement rotation is not rigid (|R^T R - I| = 3.00e+00, det = 2.000); expected an orthonormal rotation"),
-        (["--placement", '[[1,0,0],[0,1,0],[0,0,1]]'], "--placement has shape (3, 3); expected a 4x4 homogeneous matrix"),
-        (["--placement", '[[1,0,0,0],[0,1,0'], "--placement is not valid JSON (Expecting"),
+        (
+            ["--area-pose", "[[1,0,0,NaN],[0,1,0,0],[0,0,1,0.03],[0,0,0,1]]"],
+            "--area-pose has non-finite entries (NaN or inf); expected finite numbers",
+        ),
+        (
+            ["--placement", "[[2,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]"],
+            "--placement rotation is not rigid (|R^T R - I| = 3.00e+00, det = 2.000); expected an orthonormal rotation",
+        ),
+        (
+            ["--placement", "[[1,0,0],[0,1,0],[0,0,1]]"],
+            "--placement has shape (3, 3); expected a 4x4 homogeneous matrix",
+        ),
+        (["--placement", "[[1,0,0,0],[0,1,0"], "--placement is not valid JSON (Expecting"),
         (["--placement", '{"rank": 1}'], "--placement is a JSON object without 'T_area_object'"),
         (["--placement", "missing.json"], "--placement: cannot read 'missing.json': No such file or directory"),
         (["--q0", "[0, 0, 0]"], "--q0 has 3 values; expected 6 joint angles [rad] for 'joint_1', 'joint_2'"),
-        (["--q0", "[0, 1.2, 3.1, 0, 1.5, 0]"], "--q0: joint 'joint_2' = 68.75 deg is outside its limits [-190.00, 45.00] deg"),
+        (
+            ["--q0", "[0, 1.2, 3.1, 0, 1.5, 0]"],
+            "--q0: joint 'joint_2' = 68.75 deg is outside its limits [-190.00, 45.00] deg",
+        ),
         (["--q0", '"ready"'], "--q0 must be a JSON list of 6 joint angles [rad], got '\"ready\"'"),
         (["--object", "teapot"], "unknown object name 'teapot'; valid names: 'plate', 'mug', 'martini'"),
         (["--area", "shelf"], "unknown area name 'shelf'; valid names: 'rack-1', 'rack-2'"),
@@ -137,6 +166,8 @@ def test_missing_urdf_is_a_clear_error(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(rm, "URDF_DIR", tmp_path)
     assert main(["robot", "info"]) == 2
     err = capsys.readouterr().err
-    assert err.startswith(f"placebot: error: URDF 'viper_s850_gripper.urdf' not found in {str(tmp_path)!r}; the robot "
-                          "description ships in the repository's robot/urdf/ folder, found relative to the installed "
-                          "package, so placebot must be installed from a clone of the repository (pip install -e .)")
+    assert err.startswith(
+        f"placebot: error: URDF 'viper_s850_gripper.urdf' not found in {str(tmp_path)!r}; the robot "
+        "description ships in the repository's robot/urdf/ folder, found relative to the installed "
+        "package, so placebot must be installed from a clone of the repository (pip install -e .)"
+    )

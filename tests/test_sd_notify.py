@@ -48,7 +48,9 @@ def test_abstract_socket():
 def test_no_socket_is_a_no_op_and_bad_ones_are_errors(tmp_path):
     n = Notifier(env={})
     assert not n.enabled and not n.ready() and not n.watchdog()
-    with pytest.raises(NotifyError, match=r"NOTIFY_SOCKET 'run/notify' is neither an absolute path nor an abstract socket"):
+    with pytest.raises(
+        NotifyError, match=r"NOTIFY_SOCKET 'run/notify' is neither an absolute path nor an abstract socket"
+    ):
         Notifier(env={"NOTIFY_SOCKET": "run/notify"})
     with pytest.raises(NotifyError, match="must not hold a newline"):
         Notifier(env={"NOTIFY_SOCKET": str(tmp_path / "x")}).notify(STATUS="a\nREADY=1")

@@ -51,11 +51,18 @@ def test_the_shipped_file_is_the_defaults():
 
 
 def test_area_poses(tmp_path):
-    cfg = config_from_dict({"areas": {
-        "left": {"shape": "flat", "position_m": [0.4, 0.3, 0.05], "rpy_deg": [0, 0, 90]},
-        "calibrated": {"shape": "hook", "T_base_area": [[0, -1, 0, 0.5], [1, 0, 0, 0], [0, 0, 1, 0.1], [0, 0, 0, 1]]},
-        "rack-1": {},
-    }})
+    cfg = config_from_dict(
+        {
+            "areas": {
+                "left": {"shape": "flat", "position_m": [0.4, 0.3, 0.05], "rpy_deg": [0, 0, 90]},
+                "calibrated": {
+                    "shape": "hook",
+                    "T_base_area": [[0, -1, 0, 0.5], [1, 0, 0, 0], [0, 0, 1, 0.1], [0, 0, 0, 1]],
+                },
+                "rack-1": {},
+            }
+        }
+    )
     assert cfg.area_names == ("left", "calibrated", "rack-1")
     assert np.allclose(cfg.area("left").T_base_area, [[0, -1, 0, 0.4], [1, 0, 0, 0.3], [0, 0, 1, 0.05], [0, 0, 0, 1]])
     assert cfg.area("rack-1").shape == "rack-1" and np.allclose(cfg.area("rack-1").T_base_area[:3, 3], [0.5, 0, 0])
@@ -63,34 +70,63 @@ def test_area_poses(tmp_path):
         cfg.area("attic")
 
 
-@pytest.mark.parametrize("doc,message", [
-    ({"zenho": {}}, "unknown section\\(s\\) 'zenho' in a dictionary; valid sections: 'zenoh', 'service'"),
-    ({"service": {"queue": 3}}, "unknown key\\(s\\) 'queue' in \\[service\\]; valid keys: 'queue_size', 'max_request_bytes'"),
-    ({"service": {"queue_size": 0}}, r"ServiceSettings.queue_size must be an integer in \[1, 1000\], got 0"),
-    ({"service": {"status_period_s": float("nan")}}, "ServiceSettings.status_period_s must be a positive number of seconds, got nan"),
-    ({"zenoh": {"listen": ["tcp/127.0.0.1"]}}, "ZenohSettings.listen\\[0\\] 'tcp/127.0.0.1' needs an address 'host:port'"),
-    ({"zenoh": {"listen": ["serial/dev/ttyS0"]}}, "has the unknown protocol 'serial'; valid: 'tcp', 'udp'"),
-    ({"zenoh": {"listen": "tcp/127.0.0.1:7447"}}, "ZenohSettings.listen must be a list of endpoints"),
-    ({"zenoh": {"prefix": "placebot/*"}}, "ZenohSettings.prefix must be a key expression like 'placebot'"),
-    ({"zenoh": {"mode": "router"}}, "ZenohSettings.mode must be one of 'peer', 'client', got 'router'"),
-    ({"zenoh": {"multicast_scouting": "no"}}, "ZenohSettings.multicast_scouting must be true or false, got 'no'"),
-    ({"ranking": {"default_top_k": 30}}, r"RankingSettings.default_top_k must be an integer in \[1, 20\], got 30"),
-    ({"ranking": {"model": "nowhere.npz"}}, "ranking.model '.*nowhere.npz' does not exist"),
-    ({"ranking": {"preload": ["martini:attic"]}}, "ranking.preload entry 'martini:attic' must be 'object:area'"),
-    ({"arm": {"driver": "ur5"}}, "ArmSettings.driver must be one of 'none', 'zenoh', got 'ur5'"),
-    ({"arm": {"joint_state_timeout_s": 0}}, "ArmSettings.joint_state_timeout_s must be a positive number of seconds"),
-    ({"planning": {"max_attempts": 0}}, r"PlanningSettings.max_attempts must be an integer in \[1, 100\], got 0"),
-    ({"areas": {}}, "the configuration has no placing areas"),
-    ({"areas": {"a": {"shape": "attic"}}}, "areas.a.shape 'attic' is unknown; valid: 'rack-1'"),
-    ({"areas": {"a": {"shape": "box.stl"}}}, "areas.a.shape: mesh file 'box.stl' does not exist"),
-    ({"areas": {"a": {"shape": "flat", "position_m": [0, 0]}}}, "areas.a.position_m must be a list of 3 numbers"),
-    ({"areas": {"a": {"shape": "flat", "position_m": [0, float("inf"), 0]}}}, "areas.a.position_m has non-finite entries"),
-    ({"areas": {"a": {"shape": "flat", "T_base_area": [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}}},
-     "areas.a.T_base_area rotation is not rigid"),
-    ({"areas": {"a": {"shape": "flat", "T_base_area": np.eye(4).tolist(), "rpy_deg": [0, 0, 0]}}},
-     "gives both T_base_area and position_m/rpy_deg"),
-    ({"areas": {"a": {"size": 1}}}, "unknown key\\(s\\) 'size' in \\[areas.a\\]; valid keys: 'shape', 'position_m'"),
-])
+@pytest.mark.parametrize(
+    "doc,message",
+    [
+        ({"zenho": {}}, "unknown section\\(s\\) 'zenho' in a dictionary; valid sections: 'zenoh', 'service'"),
+        (
+            {"service": {"queue": 3}},
+            "unknown key\\(s\\) 'queue' in \\[service\\]; valid keys: 'queue_size', 'max_request_bytes'",
+        ),
+        ({"service": {"queue_size": 0}}, r"ServiceSettings.queue_size must be an integer in \[1, 1000\], got 0"),
+        (
+            {"service": {"status_period_s": float("nan")}},
+            "ServiceSettings.status_period_s must be a positive number of seconds, got nan",
+        ),
+        (
+            {"zenoh": {"listen": ["tcp/127.0.0.1"]}},
+            "ZenohSettings.listen\\[0\\] 'tcp/127.0.0.1' needs an address 'host:port'",
+        ),
+        ({"zenoh": {"listen": ["serial/dev/ttyS0"]}}, "has the unknown protocol 'serial'; valid: 'tcp', 'udp'"),
+        ({"zenoh": {"listen": "tcp/127.0.0.1:7447"}}, "ZenohSettings.listen must be a list of endpoints"),
+        ({"zenoh": {"prefix": "placebot/*"}}, "ZenohSettings.prefix must be a key expression like 'placebot'"),
+        ({"zenoh": {"mode": "router"}}, "ZenohSettings.mode must be one of 'peer', 'client', got 'router'"),
+        ({"zenoh": {"multicast_scouting": "no"}}, "ZenohSettings.multicast_scouting must be true or false, got 'no'"),
+        ({"ranking": {"default_top_k": 30}}, r"RankingSettings.default_top_k must be an integer in \[1, 20\], got 30"),
+        ({"ranking": {"model": "nowhere.npz"}}, "ranking.model '.*nowhere.npz' does not exist"),
+        ({"ranking": {"preload": ["martini:attic"]}}, "ranking.preload entry 'martini:attic' must be 'object:area'"),
+        ({"arm": {"driver": "ur5"}}, "ArmSettings.driver must be one of 'none', 'zenoh', got 'ur5'"),
+        (
+            {"arm": {"joint_state_timeout_s": 0}},
+            "ArmSettings.joint_state_timeout_s must be a positive number of seconds",
+        ),
+        ({"planning": {"max_attempts": 0}}, r"PlanningSettings.max_attempts must be an integer in \[1, 100\], got 0"),
+        ({"areas": {}}, "the configuration has no placing areas"),
+        ({"areas": {"a": {"shape": "attic"}}}, "areas.a.shape 'attic' is unknown; valid: 'rack-1'"),
+        ({"areas": {"a": {"shape": "box.stl"}}}, "areas.a.shape: mesh file 'box.stl' does not exist"),
+        ({"areas": {"a": {"shape": "flat", "position_m": [0, 0]}}}, "areas.a.position_m must be a list of 3 numbers"),
+        (
+            {"areas": {"a": {"shape": "flat", "position_m": [0, float("inf"), 0]}}},
+            "areas.a.position_m has non-finite entries",
+        ),
+        (
+            {
+                "areas": {
+                    "a": {"shape": "flat", "T_base_area": [[2, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]]}
+                }
+            },
+            "areas.a.T_base_area rotation is not rigid",
+        ),
+        (
+            {"areas": {"a": {"shape": "flat", "T_base_area": np.eye(4).tolist(), "rpy_deg": [0, 0, 0]}}},
+            "gives both T_base_area and position_m/rpy_deg",
+        ),
+        (
+            {"areas": {"a": {"size": 1}}},
+            "unknown key\\(s\\) 'size' in \\[areas.a\\]; valid keys: 'shape', 'position_m'",
+        ),
+    ],
+)
 def test_bad_configuration(doc, message):
     with pytest.raises(ServiceConfigError, match=message):
         config_from_dict(doc)
@@ -104,7 +140,9 @@ def test_config_files(tmp_path):
     with pytest.raises(ServiceConfigError, match="is not valid TOML"):
         load_config(bad)
     bad.write_text("[service]\nqueue_size = 'four'\n")
-    with pytest.raises(ServiceConfigError, match=r"bad.toml: ServiceSettings.queue_size must be an integer in \[1, 1000\], got 'four'"):
+    with pytest.raises(
+        ServiceConfigError, match=r"bad.toml: ServiceSettings.queue_size must be an integer in \[1, 1000\], got 'four'"
+    ):
         load_config(bad)
     # a relative model path is relative to the file
     (tmp_path / "models").mkdir()
@@ -134,7 +172,11 @@ def test_ranking_is_deterministic_and_matches_verification(model):
     assert a.scored_by == "the pair's own model" and a.method == "shared"
     assert set(a.timings_s) == {"candidates_s", "features_and_scores_s"}
     v = verify_placements(obj, area, np.stack([r.T_area_object for r in top]))
-    assert len(v) == 4 and all(isinstance(x.stable, bool) for x in v) and verify_placements(obj, area, np.zeros((0, 4, 4))) == []
+    assert (
+        len(v) == 4
+        and all(isinstance(x.stable, bool) for x in v)
+        and verify_placements(obj, area, np.zeros((0, 4, 4))) == []
+    )
     assert len(a.top(10_000)) == len(a)
     with pytest.raises(LearningError, match="the number of placements to rank must be an integer >= 1, got 0"):
         a.top(0)
@@ -158,7 +200,8 @@ class Replies:
 
     def job(self, pipeline, rid, obj, area, t=None, **kw):
         req = parse_place_request(
-            __import__("json").dumps({"request_id": rid, "object": obj, "area": area, **kw}).encode(), pipeline.limits)
+            __import__("json").dumps({"request_id": rid, "object": obj, "area": area, **kw}).encode(), pipeline.limits
+        )
         return Job(req, respond=lambda reply, rid=rid: self.put(rid, reply), t_received=t or time.perf_counter())
 
     def put(self, rid, reply):
@@ -192,7 +235,9 @@ def test_worker_serves_one_at_a_time_and_is_busy_when_full(pipeline):
             time.sleep(0.005)
         assert w.snapshot()[0] == "a"
         w.submit(rep.job(pipeline, "b", "mug", "flat", top_k=1, verify=False))
-        with pytest.raises(RequestError, match=r"the queue is full: 1 request\(s\) wait behind a; try again later") as e:
+        with pytest.raises(
+            RequestError, match=r"the queue is full: 1 request\(s\) wait behind a; try again later"
+        ) as e:
             w.submit(rep.job(pipeline, "c", "mug", "flat"))
         assert e.value.code == "busy" and e.value.request_id == "c"
         a, b = rep.wait("a", "b")
@@ -224,20 +269,28 @@ def test_stop_and_shutdown_answer_every_request_once(pipeline):
     w.shutdown(grace_s=10.0)
     y1, y2 = rep.wait("y1", "y2")
     assert y1["error"]["code"] == "shutting_down" and "ended" in y1["error"]["message"]
-    assert y2["error"] == {"code": "shutting_down", "message": "the daemon is shutting down; the request was not started"}
+    assert y2["error"] == {
+        "code": "shutting_down",
+        "message": "the daemon is shutting down; the request was not started",
+    }
     with pytest.raises(RequestError, match="the daemon is shutting down and takes no new requests"):
         w.submit(rep.job(pipeline, "z", "disc", "flat"))
     assert w.served == 5  # x1, x2, x3, y1, y2
 
 
 def test_execute_needs_an_arm_and_a_planner(pipeline):
-    req = parse_place_request(b'{"request_id": "e", "object": "plate", "area": "flat", "execute": true}', pipeline.limits)
+    req = parse_place_request(
+        b'{"request_id": "e", "object": "plate", "area": "flat", "execute": true}', pipeline.limits
+    )
     with pytest.raises(RequestError, match='no arm is configured \\(arm.driver = "none"\\)') as e:
         pipeline.admit(req)
     assert e.value.code == "no_arm" and e.value.request_id == "e"
     pipeline.admit(dataclasses.replace(req, execute=False, plan=False))  # ranking and verification need neither
-    with pytest.raises(RequestError, match=r'^plan was asked but no motion planner is configured \(planning.planner = '
-                                           r'"none"\)$') as e:
+    with pytest.raises(
+        RequestError,
+        match=r"^plan was asked but no motion planner is configured \(planning.planner = "
+        r'"none"\)$',
+    ) as e:
         pipeline.admit(dataclasses.replace(req, execute=False))  # plan only: a planner, no arm
     assert e.value.code == "planning_unavailable"
 
@@ -272,8 +325,9 @@ def test_plan_only_with_any_grasp_chooses_one_the_own_grasp_cannot(planning_pipe
     plan = reply["plan"]
     assert reply["outcome"] == "planned" and reply["execution"] is None and reply["chosen"] is not None
     assert plan["grasp"].startswith("rim-az") and plan["grasp"] == plan["summary"]["grasp"]
-    assert plan["q_start_from"] == "start_joints_deg" and np.allclose(np.degrees(plan["q_start_rad"]),
-                                                                       [0, -90, 180, 0, 90, 0])
+    assert plan["q_start_from"] == "start_joints_deg" and np.allclose(
+        np.degrees(plan["q_start_rad"]), [0, -90, 180, 0, 90, 0]
+    )
     assert reply["chosen"]["verify"]["stable"] and reply["chosen"]["verify"]["preferred"]
     assert reply["timings_s"]["plan_s"] > 0 and reply["timings_s"]["to_first_trajectory_s"] is None
     # the grasp it chose, named, plans the same placement
@@ -302,8 +356,11 @@ def test_verifications_are_cached_per_pair_and_equal_fresh_ones(model):
     pre = PlacePipeline(config_from_dict({"verify": {"preload_top_k": 3}}), PairCache(model, 0, 8))
     pre.preload("mug:flat")
     assert _serve(pre, object="mug", area="flat", top_k=5)["ranking"]["verified_from_cache"] == 3
-    with pytest.raises(ServiceConfigError, match=r"^VerifySettings.preload_top_k must be an integer in \[0, 20\], "
-                                                 r"got 30$"):
+    with pytest.raises(
+        ServiceConfigError,
+        match=r"^VerifySettings.preload_top_k must be an integer in \[0, 20\], "
+        r"got 30$",
+    ):
         config_from_dict({"verify": {"preload_top_k": 30}})
 
 
@@ -311,22 +368,33 @@ def test_grasp_field_errors(planning_pipeline):
     limits = planning_pipeline.limits
     assert limits.grasps["plate"][0] == "rim" and "rim-az090" in limits.grasps["plate"]
     cases = [
-        ({"grasp": "handle"}, "unknown_grasp", "object 'plate' has no grasp 'handle'; valid: 'any' (plan only), 'rim', "
-                                               "'rim-az000-t+30', "),
+        (
+            {"grasp": "handle"},
+            "unknown_grasp",
+            "object 'plate' has no grasp 'handle'; valid: 'any' (plan only), 'rim', 'rim-az000-t+30', ",
+        ),
         ({"grasp": 3}, "bad_request", "grasp must be a grasp's name or 'any', got an integer '3'"),
-        ({"grasp": "any", "execute": True}, "bad_request", "grasp 'any' cannot be executed: the daemon places the "
-                                                           "object in the grasp it is held in and cannot regrasp"),
+        (
+            {"grasp": "any", "execute": True},
+            "bad_request",
+            "grasp 'any' cannot be executed: the daemon places the "
+            "object in the grasp it is held in and cannot regrasp",
+        ),
         ({"grasp": "any"}, "bad_request", "grasp 'any' asks the planner to choose: send it with \"plan\": true"),
-        ({"plan": False, "execute": True}, "bad_request", "plan false with execute true: an executed placement is "
-                                                          "always planned"),
+        (
+            {"plan": False, "execute": True},
+            "bad_request",
+            "plan false with execute true: an executed placement is always planned",
+        ),
         ({"plan": "yes"}, "bad_request", "plan must be true or false, got a string 'yes'"),
     ]
     import json
 
     for fields, code, start in cases:
         with pytest.raises(RequestError) as e:
-            parse_place_request(json.dumps({"request_id": "g", "object": "plate", "area": "flat", **fields}).encode(),
-                                limits)
+            parse_place_request(
+                json.dumps({"request_id": "g", "object": "plate", "area": "flat", **fields}).encode(), limits
+            )
         assert e.value.code == code and e.value.request_id == "g" and e.value.message.startswith(start), e.value.message
     r = parse_place_request(b'{"object": "plate", "area": "flat", "execute": true, "grasp": "rim-az090"}', limits)
     assert r.plan and r.grasp == "rim-az090" and r.to_json()["grasp"] == "rim-az090"
@@ -334,7 +402,9 @@ def test_grasp_field_errors(planning_pipeline):
 
 def test_planners():
     assert make_planner("none", None) is None and planner_names()[0] == "none"
-    with pytest.raises(ServiceConfigError, match="unknown planner 'rrt'; valid: 'none', 'viper-s850', or 'module:attribute'"):
+    with pytest.raises(
+        ServiceConfigError, match="unknown planner 'rrt'; valid: 'none', 'viper-s850', or 'module:attribute'"
+    ):
         make_planner("rrt", None)
     assert make_planner("viper-s850", None).name == "viper-s850"  # the shipped planner, imported on use
     with pytest.raises(ServiceConfigError, match="planning.planner 'nowhere.mod:Planner' cannot be imported"):
@@ -373,7 +443,11 @@ def test_only_verified_placements_are_eligible_best_first():
     from placebot.service.stages.verify import eligible
 
     ranked = [RankedPlacement(k + 1, k, 1.0 - k, np.eye(4)) for k in range(4)]
-    checks = [Verification(True, False, 0.0, 0.0), Verification(False, True, 0.1, 30.0),
-              Verification(True, True, 0.0, 1.0), Verification(True, True, 0.0, 2.0)]
+    checks = [
+        Verification(True, False, 0.0, 0.0),
+        Verification(False, True, 0.1, 30.0),
+        Verification(True, True, 0.0, 1.0),
+        Verification(True, True, 0.0, 2.0),
+    ]
     assert eligible(ranked, checks) == [2, 3]  # the top-scored one is stable but not preferred
     assert eligible(ranked, None) == [0, 1, 2, 3]  # without verification, all in rank order

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 import pytest
@@ -83,12 +83,12 @@ BAD_PARAMS = {
 MIN_PART_WIDTH_M = 0.0012
 
 
-@lru_cache(maxsize=None)
+@cache
 def shape(name: str) -> Shape:
     return FAMILIES[name].build()
 
 
-@lru_cache(maxsize=None)
+@cache
 def samples(name: str, count: int = 20000, seed: int = 0) -> np.ndarray:
     return shape(name).sample_surface(count, seed=seed)
 

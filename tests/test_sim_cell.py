@@ -114,13 +114,19 @@ def test_trajectories_that_are_refused(cell):
     assert e.value.code == "bad_trajectory"
     beyond = q0.copy()
     beyond[1] = np.radians(50.0)  # joint 2's upper limit is 45 deg
-    with pytest.raises(CommandError, match=r"waypoint 1: joint 'joint_2' = 50.00 deg is outside its limits "
-                                           r"\[-190.00, 45.00\] deg") as e:
+    with pytest.raises(
+        CommandError,
+        match=r"waypoint 1: joint 'joint_2' = 50.00 deg is outside its limits "
+        r"\[-190.00, 45.00\] deg",
+    ) as e:
         cell.start_trajectory("x", JointTrajectory(names, [0.0, 10.0], [q0, beyond]))
     assert e.value.code == "out_of_limits"
     fast = q0 + np.radians([0.0, 0.0, 0.0, 0.0, 0.0, 30.0])
-    with pytest.raises(CommandError, match=r"waypoints 0 to 1: joint 'joint_6' would move at 3000.0 deg/s, above its "
-                                           r"limit 600.0 deg/s") as e:
+    with pytest.raises(
+        CommandError,
+        match=r"waypoints 0 to 1: joint 'joint_6' would move at 3000.0 deg/s, above its "
+        r"limit 600.0 deg/s",
+    ) as e:
         cell.start_trajectory("x", JointTrajectory(names, [0.0, 0.01], [q0, fast]))
     assert e.value.code == "out_of_limits"
     with pytest.raises(CommandError, match=r"waypoint 0: joint 'joint_1' velocity 300.0 deg/s exceeds its limit 250.0"):
@@ -293,8 +299,11 @@ def test_the_cell_holds_the_object_in_the_configured_grasp_and_hands_it_over():
         with pytest.raises(CommandError, match=r"^object 'mug' has no grasp 'stem'; valid: rim, rim-az000-t"):
             c.hold("stem")
         c.start_trajectory("move", ruckig(c.q, c.q + np.radians([10, 0, 0, 0, 0, 0])))
-        with pytest.raises(CommandError, match=r"^the arm or the gripper is moving; hand the object over when it "
-                                               r"is still$") as e:
+        with pytest.raises(
+            CommandError,
+            match=r"^the arm or the gripper is moving; hand the object over when it "
+            r"is still$",
+        ) as e:
             c.hold("rim")
         assert e.value.code == "busy"
     finally:
@@ -371,9 +380,11 @@ def test_config_defaults_and_errors(tmp_path):
     assert d.sim.realtime_factor == 1.0 and d.sim.object == "martini" and d.area.name == "stemware-holder"
     assert d.prefix == "placebot" and d.node == "arm" and np.allclose(d.area.T_base_area[:3, 3], [0.5, 0.0, 0.0])
     f = tmp_path / "cell.toml"
-    f.write_text('[zenoh]\nprefix = "lab"\n[arm]\nnode = "viper"\n[areas.shelf]\nshape = "flat"\n'
-                 'position_m = [0.4, 0.1, 0.02]\n[sim]\nrealtime_factor = 0\nobject = "mug"\narea = "shelf"\n'
-                 'initial_joints_deg = [0, -80, 170, 0, 90, 0]\n')
+    f.write_text(
+        '[zenoh]\nprefix = "lab"\n[arm]\nnode = "viper"\n[areas.shelf]\nshape = "flat"\n'
+        'position_m = [0.4, 0.1, 0.02]\n[sim]\nrealtime_factor = 0\nobject = "mug"\narea = "shelf"\n'
+        "initial_joints_deg = [0, -80, 170, 0, 90, 0]\n"
+    )
     s = load_sim_setup(f)
     assert (s.prefix, s.node, s.area.name, s.area.shape, s.sim.object) == ("lab", "viper", "shelf", "flat", "mug")
     assert s.sim.initial_joints_deg == (0.0, -80.0, 170.0, 0.0, 90.0, 0.0) and s.sim.time_step_s == 1.0 / 480.0

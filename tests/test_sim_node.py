@@ -15,6 +15,7 @@ from pathlib import Path
 import jsonschema
 import numpy as np
 import pytest
+from service_harness import free_port, session
 
 from placebot.devices.arm_protocol import ARM_SCHEMAS, ArmKeys
 from placebot.devices.trajectory import JointTrajectory
@@ -29,7 +30,6 @@ from placebot.service.json_payload import dumps, loads
 from placebot.service.planner import GripperStep, PlaceMotion, TrajectoryStep
 from placebot.service.stages.execute import execute_stage
 from placebot.shapes.registry import get_shape
-from service_harness import free_port, session
 
 pytestmark = pytest.mark.slow
 
@@ -99,8 +99,10 @@ class Collector:
 
 
 def write_config(path: Path, port: int, prefix: str, sim: str) -> Path:
-    path.write_text(f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n'
-                    f'[areas.flat]\nposition_m = {list(AREA_XYZ)}\n[sim]\nobject = "mug"\narea = "flat"\n{sim}\n')
+    path.write_text(
+        f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n'
+        f'[areas.flat]\nposition_m = {list(AREA_XYZ)}\n[sim]\nobject = "mug"\narea = "flat"\n{sim}\n'
+    )
     return path
 
 
@@ -146,7 +148,9 @@ def running_node(tmp: Path, tag: str, sim_lines: str):
 
 @pytest.fixture(scope="module")
 def node(tmp_path_factory):
-    with running_node(tmp_path_factory.mktemp("sim"), "simtest", "realtime_factor = 1.0\njoint_state_rate_hz = 200\n") as n:
+    with running_node(
+        tmp_path_factory.mktemp("sim"), "simtest", "realtime_factor = 1.0\njoint_state_rate_hz = 200\n"
+    ) as n:
         yield n
 
 
@@ -289,10 +293,21 @@ MALFORMED = [
     ({"trajectory_id": "m1"}, "m1", "bad_request", r"trajectory request misses the field 'trajectory'"),
     ({"trajectory_id": "m2", "trajectory": {}, "colour": 1}, "m2", "bad_request", r"unknown fields 'colour'"),
     ({"trajectory_id": 7, "trajectory": {}}, None, "bad_request", r"field 'trajectory_id' has the wrong type int"),
-    ({"trajectory_id": "m3", "trajectory": {"joint_names": JOINTS}}, "m3", "bad_trajectory",
-     r"trajectory misses time_from_start_s, position_rad"),
-    ((b'{"trajectory_id": "m4", "trajectory": {"joint_names": ["joint_1"], "time_from_start_s": [0], '
-      b'"position_rad": [[NaN]]}}'), "m4", "bad_request", r"holds NaN, which is not a finite number"),
+    (
+        {"trajectory_id": "m3", "trajectory": {"joint_names": JOINTS}},
+        "m3",
+        "bad_trajectory",
+        r"trajectory misses time_from_start_s, position_rad",
+    ),
+    (
+        (
+            b'{"trajectory_id": "m4", "trajectory": {"joint_names": ["joint_1"], "time_from_start_s": [0], '
+            b'"position_rad": [[NaN]]}}'
+        ),
+        "m4",
+        "bad_request",
+        r"holds NaN, which is not a finite number",
+    ),
 ]
 
 
@@ -313,12 +328,21 @@ def test_trajectories_the_arm_refuses(node):
     cases = [
         (_traj_json(q0, joint_names=JOINTS[::-1]), "bad_trajectory", "this arm's are"),
         (_traj_json(q0, time_from_start_s=[1.0, 0.5]), "bad_trajectory", "must start at >= 0 s and increase strictly"),
-        (_traj_json(q0, position_rad=[list(q0 + [0, 0, 0.01, 0, 0, 0]), list(q0)]), "bad_trajectory",
-         "first waypoint is 0.0100 rad from the current joints on 'joint_3'; it must be within 0.001 rad"),
-        (_traj_json(q0, position_rad=[list(q0), list(beyond)], time_from_start_s=[0, 10]),
-         "out_of_limits", "waypoint 1: joint 'joint_5' = 130.00 deg is outside its limits [-120.00, 120.00] deg"),
-        (_traj_json(q0, velocity_rad_s=[[9.0] * 6, [0.0] * 6]), "out_of_limits",
-         "waypoint 0: joint 'joint_1' velocity 515.7 deg/s exceeds its limit 250.0 deg/s"),
+        (
+            _traj_json(q0, position_rad=[list(q0 + [0, 0, 0.01, 0, 0, 0]), list(q0)]),
+            "bad_trajectory",
+            "first waypoint is 0.0100 rad from the current joints on 'joint_3'; it must be within 0.001 rad",
+        ),
+        (
+            _traj_json(q0, position_rad=[list(q0), list(beyond)], time_from_start_s=[0, 10]),
+            "out_of_limits",
+            "waypoint 1: joint 'joint_5' = 130.00 deg is outside its limits [-120.00, 120.00] deg",
+        ),
+        (
+            _traj_json(q0, velocity_rad_s=[[9.0] * 6, [0.0] * 6]),
+            "out_of_limits",
+            "waypoint 0: joint 'joint_1' velocity 515.7 deg/s exceeds its limit 250.0 deg/s",
+        ),
     ]
     for traj, code, message in cases:
         r = ask(sess, keys.trajectory, {"trajectory_id": "refused", "trajectory": traj})
@@ -370,13 +394,18 @@ def test_a_place_motion_through_the_daemons_execute_stage(fast_node):
         q_ready = np.radians([0.0, -90.0, 180.0, 0.0, 90.0, 0.0])
         q_above = ik.solve(T_above, q_ready)
         q_place = ik.solve(T_place, q_above)
-        steps = (TrajectoryStep("home", ruckig(q, q_ready)), TrajectoryStep("approach", ruckig(q_ready, q_above)),
-                 TrajectoryStep("place", ruckig(q_above, q_place)), GripperStep("release", "open"),
-                 TrajectoryStep("retreat", ruckig(q_place, q_above)))
+        steps = (
+            TrajectoryStep("home", ruckig(q, q_ready)),
+            TrajectoryStep("approach", ruckig(q_ready, q_above)),
+            TrajectoryStep("place", ruckig(q_above, q_place)),
+            GripperStep("release", "open"),
+            TrajectoryStep("retreat", ruckig(q_place, q_above)),
+        )
         first = []
         t0 = time.monotonic()
-        records = execute_stage(arm, gripper, PlaceMotion(steps), cancelled=lambda: False,
-                                on_first_sent=lambda: first.append(True))
+        records = execute_stage(
+            arm, gripper, PlaceMotion(steps), cancelled=lambda: False, on_first_sent=lambda: first.append(True)
+        )
         assert [r["name"] for r in records] == ["home", "approach", "place", "release", "retreat"] and first == [True]
         motion_s = sum(st.trajectory.duration_s for st in steps if isinstance(st, TrajectoryStep)) + 0.72
         assert time.monotonic() - t0 < motion_s  # faster than real time
@@ -432,9 +461,11 @@ def test_gripper_commands_and_the_released_object(node):
         while not gripper.state().holding and time.monotonic() < deadline:
             time.sleep(0.01)
         assert gripper.state().holding and gripper.state().width_m == pytest.approx(g.width_m)
-        for payload, code, start in ((b'{"grasp": "handle"}', "bad_request", "object 'mug' has no grasp 'handle'; valid: "),
-                                     (b'{"grip": "rim"}', "bad_request", 'a hold request must be {"grasp": NAME}'),
-                                     (b"nope", "bad_request", "hold request: ")):
+        for payload, code, start in (
+            (b'{"grasp": "handle"}', "bad_request", "object 'mug' has no grasp 'handle'; valid: "),
+            (b'{"grip": "rim"}', "bad_request", 'a hold request must be {"grasp": NAME}'),
+            (b"nope", "bad_request", "hold request: "),
+        ):
             err = ask(sess, keys.sim_hold, payload)["error"]
             assert err["code"] == code and err["message"].startswith(start), err
             jsonschema.validate({"error": err}, ARM_SCHEMAS["hold_reply"])

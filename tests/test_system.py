@@ -20,10 +20,29 @@ pytestmark = pytest.mark.slow
 
 def start_sim(tmp, cfg, port, obj, area, factor):
     log = open(tmp / f"sim_{obj}.log", "w")
-    return subprocess.Popen([sys.executable, "-m", "placebot.cli.main", "sim", "--config", str(cfg), "--object", obj,
-                             "--area", area, "--realtime-factor", str(factor), "--connect", f"tcp/127.0.0.1:{port}",
-                             "--listen", f"tcp/127.0.0.1:{free_port()}"],
-                            stdout=log, stderr=subprocess.STDOUT, env=dict(os.environ, PYTHONUNBUFFERED="1")), log
+    return subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "placebot.cli.main",
+            "sim",
+            "--config",
+            str(cfg),
+            "--object",
+            obj,
+            "--area",
+            area,
+            "--realtime-factor",
+            str(factor),
+            "--connect",
+            f"tcp/127.0.0.1:{port}",
+            "--listen",
+            f"tcp/127.0.0.1:{free_port()}",
+        ],
+        stdout=log,
+        stderr=subprocess.STDOUT,
+        env=dict(os.environ, PYTHONUNBUFFERED="1"),
+    ), log
 
 
 def wait_arm(s, prefix, proc, timeout_s=60.0):
@@ -41,9 +60,13 @@ def wait_arm(s, prefix, proc, timeout_s=60.0):
 def system(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("system")
     port, prefix = free_port(), f"pbsys-{os.getpid()}"
-    cfg = toml_config(tmp / "placebot.toml", port, prefix,
-                      '[arm]\ndriver = "zenoh"\n[ranking]\npreload = ["plate:rack-1"]\ndefault_top_k = 10\n'
-                      '[planning]\nmax_attempts = 10\n')
+    cfg = toml_config(
+        tmp / "placebot.toml",
+        port,
+        prefix,
+        '[arm]\ndriver = "zenoh"\n[ranking]\npreload = ["plate:rack-1"]\ndefault_top_k = 10\n'
+        "[planning]\nmax_attempts = 10\n",
+    )
     d = DaemonProcess(tmp, cfg)
     d.wait_for("READY=1")
     s = session(listen=[f"tcp/127.0.0.1:{free_port()}"], connect=[f"tcp/127.0.0.1:{port}"])
@@ -61,7 +84,9 @@ def test_a_plate_is_placed_in_rack_1_and_judged_in_the_cell(system):
         assert r["outcome"] == "placed", r
         ex = r["execution"]
         assert [st["name"] for st in ex["steps"]][0] == "approach" and ex["steps"][-1]["name"] == "retreat"
-        assert r["timings_s"]["plan_s"] > 0 and r["timings_s"]["to_first_trajectory_s"] > r["timings_s"]["to_planning_s"]
+        assert (
+            r["timings_s"]["plan_s"] > 0 and r["timings_s"]["to_first_trajectory_s"] > r["timings_s"]["to_planning_s"]
+        )
         # verified two at a time in rank order (verify.batch = 2), up to the batch of the chosen one
         verified = [c["verify"] is not None for c in r["candidates"]]
         n = sum(verified)
@@ -79,7 +104,10 @@ def test_a_plate_is_placed_in_rack_1_and_judged_in_the_cell(system):
         T_area_object = np.array(truth["T_area_object"])
         assert preferred(get_shape("plate", "object"), get_shape("rack-1", "area"), T_area_object[None])[0]
         # the object came to rest near where the daemon said it would put it
-        assert np.linalg.norm(np.array(truth["T_base_object"])[:3, 3] - np.array(r["chosen"]["T_base_object"])[:3, 3]) < 0.03
+        assert (
+            np.linalg.norm(np.array(truth["T_base_object"])[:3, 3] - np.array(r["chosen"]["T_base_object"])[:3, 3])
+            < 0.03
+        )
     finally:
         sim.terminate()
         assert sim.wait(20) == 0
@@ -99,7 +127,9 @@ def test_killing_the_arm_node_mid_motion_is_arm_lost(system):
 
         t = threading.Thread(target=request)
         stages = []
-        sub = s.declare_subscriber(f"{prefix}/status", lambda smp: stages.append(loads(smp.payload.to_bytes()).get("stage")))
+        sub = s.declare_subscriber(
+            f"{prefix}/status", lambda smp: stages.append(loads(smp.payload.to_bytes()).get("stage"))
+        )
         t.start()
         deadline = time.monotonic() + 60
         while time.monotonic() < deadline and "execute" not in stages:  # wait for the motion to start

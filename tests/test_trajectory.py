@@ -64,7 +64,9 @@ def _viper_model() -> tuple[pin.Model, int]:
             * pin.SE3(pin.utils.rotate("x", alpha), np.zeros(3))
         )
         parent = jid
-    tcp = model.addFrame(pin.Frame("tcp", parent, 0, placement * pin.SE3(np.eye(3), np.array([0, 0, D6_M])), pin.FrameType.OP_FRAME))
+    tcp = model.addFrame(
+        pin.Frame("tcp", parent, 0, placement * pin.SE3(np.eye(3), np.array([0, 0, D6_M])), pin.FrameType.OP_FRAME)
+    )
     return model, tcp
 
 
@@ -180,11 +182,26 @@ def test_motion_limits_defaults_and_speed_scale():
 @pytest.mark.parametrize(
     "kwargs, message",
     [
-        ({"velocity_rad_s": (1.0,) * 5}, r"MotionLimits.velocity_rad_s must have 6 entries \[rad/s\], one per joint joint_1..joint_6, got shape \(5,\)"),
-        ({"acceleration_rad_s2": (1.0, 1.0, float("nan"), 1.0, 1.0, 1.0)}, r"MotionLimits.acceleration_rad_s2\[2\] \(joint_3\) must be a positive finite number \[rad/s\^2\], got nan"),
-        ({"jerk_rad_s3": (1.0, 1.0, 1.0, 1.0, 1.0, 0.0)}, r"MotionLimits.jerk_rad_s3\[5\] \(joint_6\) must be a positive finite number \[rad/s\^3\], got 0.0"),
-        ({"velocity_rad_s": (-1.0, 1.0, 1.0, 1.0, 1.0, 1.0)}, r"MotionLimits.velocity_rad_s\[0\] \(joint_1\) must be a positive finite number \[rad/s\], got -1.0"),
-        ({"velocity_rad_s": "fast"}, r"MotionLimits.velocity_rad_s must be 6 numbers \[rad/s\], one per joint joint_1..joint_6, got 'fast'"),
+        (
+            {"velocity_rad_s": (1.0,) * 5},
+            r"MotionLimits.velocity_rad_s must have 6 entries \[rad/s\], one per joint joint_1..joint_6, got shape \(5,\)",
+        ),
+        (
+            {"acceleration_rad_s2": (1.0, 1.0, float("nan"), 1.0, 1.0, 1.0)},
+            r"MotionLimits.acceleration_rad_s2\[2\] \(joint_3\) must be a positive finite number \[rad/s\^2\], got nan",
+        ),
+        (
+            {"jerk_rad_s3": (1.0, 1.0, 1.0, 1.0, 1.0, 0.0)},
+            r"MotionLimits.jerk_rad_s3\[5\] \(joint_6\) must be a positive finite number \[rad/s\^3\], got 0.0",
+        ),
+        (
+            {"velocity_rad_s": (-1.0, 1.0, 1.0, 1.0, 1.0, 1.0)},
+            r"MotionLimits.velocity_rad_s\[0\] \(joint_1\) must be a positive finite number \[rad/s\], got -1.0",
+        ),
+        (
+            {"velocity_rad_s": "fast"},
+            r"MotionLimits.velocity_rad_s must be 6 numbers \[rad/s\], one per joint joint_1..joint_6, got 'fast'",
+        ),
         (
             {"velocity_rad_s": (1.0, 1.0, 1.0, 7.0, 1.0, 1.0)},
             (
@@ -299,7 +316,9 @@ def test_waypoints_stop_at_each():
     assert_within_limits(traj.sample(LIMITS.rate_hz), LIMITS, LIMITS.rate_hz)
     with pytest.raises(TrajectoryError, match="^waypoints must be at least 2 configurations, got 1$"):
         joint_waypoints_trajectory(wps[:1], LIMITS)
-    with pytest.raises(JointError, match=r"^waypoints\[1\] must have 6 entries, one per joint joint_1..joint_6, got shape \(5,\)$"):
+    with pytest.raises(
+        JointError, match=r"^waypoints\[1\] must have 6 entries, one per joint joint_1..joint_6, got shape \(5,\)$"
+    ):
         joint_waypoints_trajectory([wps[0], wps[1][:5]], LIMITS)
 
 
@@ -321,16 +340,36 @@ def test_sampling_at_another_rate_ends_exactly_at_the_duration():
 @pytest.mark.parametrize(
     "args, kwargs, error, message",
     [
-        (([0.0] * 5, [0.0] * 6), {}, JointError, r"q_start must have 6 entries, one per joint joint_1..joint_6, got shape \(5,\)"),
-        (([0.0] * 6, [0, 0, float("nan"), 0, 0, 0]), {}, JointError, r"q_goal\[2\] \(joint_3\) is nan; expected a finite number"),
-        (([0.0] * 6, ["a"] * 6), {}, JointError, r"q_goal must be 6 numbers, one per joint joint_1..joint_6, got \['a', 'a', 'a', 'a', 'a', 'a'\]"),
+        (
+            ([0.0] * 5, [0.0] * 6),
+            {},
+            JointError,
+            r"q_start must have 6 entries, one per joint joint_1..joint_6, got shape \(5,\)",
+        ),
+        (
+            ([0.0] * 6, [0, 0, float("nan"), 0, 0, 0]),
+            {},
+            JointError,
+            r"q_goal\[2\] \(joint_3\) is nan; expected a finite number",
+        ),
+        (
+            ([0.0] * 6, ["a"] * 6),
+            {},
+            JointError,
+            r"q_goal must be 6 numbers, one per joint joint_1..joint_6, got \['a', 'a', 'a', 'a', 'a', 'a'\]",
+        ),
         (
             ([0.0] * 6, [0, 1.0, 0, 0, 0, 0]),
             {"q_min": Q_MIN, "q_max": Q_MAX},
             JointError,
             r"q_goal\[1\] \(joint_2\) = 1 rad is outside its position limits \[-3.31613, 0.785398\] rad",
         ),
-        (([0.0] * 6, [0.0] * 6), {"q_min": Q_MIN}, JointError, r"give both q_min and q_max \(joint position limits \[rad\]\), or neither"),
+        (
+            ([0.0] * 6, [0.0] * 6),
+            {"q_min": Q_MIN},
+            JointError,
+            r"give both q_min and q_max \(joint position limits \[rad\]\), or neither",
+        ),
         (
             ([0.0] * 6, [0.0] * 6),
             {"qd_start": [0, 0, 0, 0, 0, 20.0]},
@@ -360,9 +399,14 @@ def test_sample_rate_must_be_positive():
 def test_check_samples_names_the_violation():
     traj = joint_trajectory(np.zeros(6), [1.0, 0, 0, 0, 0, 0], LIMITS)
     s = traj.sample(LIMITS.rate_hz)
-    with pytest.raises(TrajectoryError, match=r"^velocity of joint_1 at t = 0\.\d+ s is \d\.\d+ rad/s, beyond its limit 2.18166 rad/s$"):
+    with pytest.raises(
+        TrajectoryError, match=r"^velocity of joint_1 at t = 0\.\d+ s is \d\.\d+ rad/s, beyond its limit 2.18166 rad/s$"
+    ):
         check_samples(s, MotionLimits(speed_scale=0.5))
-    with pytest.raises(TrajectoryError, match=r"^position of joint_1 at t = 0\.\d+ s is 0.5\d+ rad, outside its limits \[-1, 0.5\] rad$"):
+    with pytest.raises(
+        TrajectoryError,
+        match=r"^position of joint_1 at t = 0\.\d+ s is 0.5\d+ rad, outside its limits \[-1, 0.5\] rad$",
+    ):
         check_samples(s, LIMITS, -np.ones(6), np.full(6, 0.5))
 
 
@@ -425,8 +469,14 @@ def test_timing_a_straight_joint_path_is_as_fast_as_ruckig():
 def test_timing_a_curved_joint_path_within_limits():
     s = np.linspace(0.0, 1.0, 41)[:, None]
     q = np.radians([0.0, -30.0, 120.0, 0.0, 30.0, 0.0]) + np.hstack(
-        [0.6 * np.sin(np.pi * s), 0.3 * (1 - np.cos(2 * np.pi * s)), 0.2 * np.sin(3 * np.pi * s), 0.5 * s,
-         0.4 * np.sin(2 * np.pi * s), 1.0 * s]
+        [
+            0.6 * np.sin(np.pi * s),
+            0.3 * (1 - np.cos(2 * np.pi * s)),
+            0.2 * np.sin(3 * np.pi * s),
+            0.5 * s,
+            0.4 * np.sin(2 * np.pi * s),
+            1.0 * s,
+        ]
     )
     timed = time_path(JointPath(q), LIMITS)
     samples = timed.sample(LIMITS.rate_hz)
@@ -524,15 +574,24 @@ def test_cartesian_same_pose_and_bad_inputs():
         cartesian_trajectory(nan, T_BELOW, dls_ik, Q_ABOVE, LIMITS)
     with pytest.raises(TrajectoryError, match="^step_m must be a positive finite number, got 0$"):
         cartesian_trajectory(T_ABOVE, T_BELOW, dls_ik, Q_ABOVE, LIMITS, step_m=0)
-    with pytest.raises(JointError, match=r"^ik_fn result at sample 1 must have 6 entries, one per joint joint_1..joint_6, got shape \(3,\)$"):
+    with pytest.raises(
+        JointError,
+        match=r"^ik_fn result at sample 1 must have 6 entries, one per joint joint_1..joint_6, got shape \(3,\)$",
+    ):
         cartesian_trajectory(T_ABOVE, T_BELOW, lambda T, q: q[:3], Q_ABOVE, LIMITS)
-    with pytest.raises(TrajectoryError, match=r"^q_start is not at T_start: 54.3 mm and 0.158 rad from it; accepted: at most 1 mm and 0.01 rad$"):
+    with pytest.raises(
+        TrajectoryError,
+        match=r"^q_start is not at T_start: 54.3 mm and 0.158 rad from it; accepted: at most 1 mm and 0.01 rad$",
+    ):
         cartesian_trajectory(T_ABOVE, T_BELOW, dls_ik, Q_ABOVE + 0.05, LIMITS, fk_fn=fk)
     far = make_pose(rot_x(np.pi), [2.0, 0.0, 0.3])  # out of reach (0.855 m to the wrist centre)
 
     def failing_ik(T, q_near):
         return dls_ik(T, q_near, iterations=20)
 
-    with pytest.raises(TrajectoryError, match=r"^inverse kinematics failed at sample 151 of 727 \(s = 0.2077, TCP at \[0.8512, 0.0792, 0.3\] m\): "
-        r"DLS IK did not converge, residual \S+$"):
+    with pytest.raises(
+        TrajectoryError,
+        match=r"^inverse kinematics failed at sample 151 of 727 \(s = 0.2077, TCP at \[0.8512, 0.0792, 0.3\] m\): "
+        r"DLS IK did not converge, residual \S+$",
+    ):
         cartesian_trajectory(T_ABOVE, far, failing_ik, Q_ABOVE, LIMITS)

@@ -124,8 +124,10 @@ def test_pinocchio_fk_equals_dh_fk(name):
 
 
 def _bullet_links(cid: int, body: int) -> dict[str, int]:
-    return {pb.getJointInfo(body, j, physicsClientId=cid)[12].decode(): j
-            for j in range(pb.getNumJoints(body, physicsClientId=cid))}
+    return {
+        pb.getJointInfo(body, j, physicsClientId=cid)[12].decode(): j
+        for j in range(pb.getNumJoints(body, physicsClientId=cid))
+    }
 
 
 def _bullet_pose(cid: int, body: int, link: int) -> np.ndarray:
@@ -141,8 +143,19 @@ def test_pybullet_loads_and_agrees_with_pinocchio(bullet):
     data = model.createData()
     body = pb.loadURDF(str(URDF_DIR / "viper_s850_gripper.urdf"), useFixedBase=True, physicsClientId=bullet)
     links = _bullet_links(bullet, body)
-    assert set(links) == {"link_1", "link_2", "link_3", "link_4", "link_5", "link_6", "tool0", "gripper_base",
-                          "tcp", "finger_left", "finger_right"}
+    assert set(links) == {
+        "link_1",
+        "link_2",
+        "link_3",
+        "link_4",
+        "link_5",
+        "link_6",
+        "tool0",
+        "gripper_base",
+        "tcp",
+        "finger_left",
+        "finger_right",
+    }
     joints = {pb.getJointInfo(body, j, physicsClientId=bullet)[1].decode(): j for j in links.values()}
     # frame links keep their 1 g (PyBullet gives a link without <inertial> 1 kg)
     assert pb.getDynamicsInfo(body, links["tool0"], physicsClientId=bullet)[0] == pytest.approx(0.001)
@@ -161,11 +174,15 @@ def test_pybullet_loads_and_agrees_with_pinocchio(bullet):
         for name, fid in fids.items():
             assert np.abs(_bullet_pose(bullet, body, links[name]) - data.oMf[fid].homogeneous).max() < 1e-6, name
         T_tool0 = data.oMf[fids["tool0"]].homogeneous
-        assert np.allclose(np.linalg.inv(T_tool0) @ data.oMf[fids["tcp"]].homogeneous,
-                           [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.12], [0, 0, 0, 1]], atol=1e-12)
+        assert np.allclose(
+            np.linalg.inv(T_tool0) @ data.oMf[fids["tcp"]].homogeneous,
+            [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.12], [0, 0, 0, 1]],
+            atol=1e-12,
+        )
         # the left finger's frame has moved 0.01 m along the gripper's +y
-        assert np.allclose((np.linalg.inv(T_tool0) @ data.oMf[fids["finger_left"]].homogeneous)[:3, 3],
-                           [0, 0.01, 0], atol=1e-12)
+        assert np.allclose(
+            (np.linalg.inv(T_tool0) @ data.oMf[fids["finger_left"]].homogeneous)[:3, 3], [0, 0.01, 0], atol=1e-12
+        )
     for name in ("viper_s850.urdf", "gripper.urdf"):
         assert pb.loadURDF(str(URDF_DIR / name), useFixedBase=True, physicsClientId=bullet) >= 0
 
@@ -182,13 +199,21 @@ def _non_adjacent_collisions(q: np.ndarray) -> list[tuple[str, str]]:
     data, gdata = model.createData(), pin.GeometryData(geom)
     pin.computeCollisions(model, data, geom, gdata, np.concatenate([q, [0.025, 0.025]]), False)
     names = [g.name for g in geom.geometryObjects]
-    return [(names[p.first], names[p.second]) for p, r in zip(geom.collisionPairs, gdata.collisionResults)
-            if r.isCollision()]
+    return [
+        (names[p.first], names[p.second])
+        for p, r in zip(geom.collisionPairs, gdata.collisionResults)
+        if r.isCollision()
+    ]
 
 
 def test_collision_geometry_is_clear_where_the_arm_is_and_hits_where_it_folds():
-    for q_deg in ([0, 0, 0, 0, 0, 0], [0, -90, 180, 0, 90, 0], [0, -90, 180, 0, -120, 0], [0, -90, 180, 0, 120, 0],
-                  [0, -45, 135, 0, 90, 0]):
+    for q_deg in (
+        [0, 0, 0, 0, 0, 0],
+        [0, -90, 180, 0, 90, 0],
+        [0, -90, 180, 0, -120, 0],
+        [0, -90, 180, 0, 120, 0],
+        [0, -45, 135, 0, 90, 0],
+    ):
         assert _non_adjacent_collisions(np.radians(q_deg)) == [], q_deg
     # the forearm folded down into the turret and the base
     hits = _non_adjacent_collisions(np.radians([0, 30, 256, 0, 0, 0]))

@@ -49,7 +49,7 @@ def flat_cells(H: np.ndarray, flat_tol_m: float) -> np.ndarray:
     """Flat cells of a height map (see the module doc)."""
     X, Y = H.shape
     P = np.pad(H, 1, constant_values=np.nan)
-    nb = np.stack([P[i:i + X, j:j + Y] for i in range(3) for j in range(3) if (i, j) != (1, 1)])
+    nb = np.stack([P[i : i + X, j : j + Y] for i in range(3) for j in range(3) if (i, j) != (1, 1)])
     with warnings.catch_warnings():  # all-empty neighbourhoods give NaN
         warnings.simplefilter("ignore", RuntimeWarning)
         higher = np.nanmax(nb, axis=0) - H
@@ -61,8 +61,9 @@ class FlatUpright(Baseline):
     name = "flat-upright"
     random = True
 
-    def __init__(self, cell_m: float = 0.02, flat_tol_m: float = 0.003, coverage: float = 0.7,
-                 contact_tol_m: float = 0.01) -> None:
+    def __init__(
+        self, cell_m: float = 0.02, flat_tol_m: float = 0.003, coverage: float = 0.7, contact_tol_m: float = 0.01
+    ) -> None:
         self.cell_m, self.flat_tol_m, self.coverage, self.contact_tol_m = cell_m, flat_tol_m, coverage, contact_tol_m
 
     def on_flat(self, cands: CandidateSet) -> np.ndarray:
@@ -79,11 +80,15 @@ class FlatUpright(Baseline):
             if np.any(hi < 0) or np.any(lo >= H.shape):
                 continue
             lo, hi = np.maximum(lo, 0), np.minimum(hi, np.array(H.shape) - 1)
-            f = F[lo[0]:hi[0] + 1, lo[1]:hi[1] + 1]
-            filled = np.isfinite(H[lo[0]:hi[0] + 1, lo[1]:hi[1] + 1])
-            h = H[lo[0]:hi[0] + 1, lo[1]:hi[1] + 1][f]
-            if (filled.mean() < self.coverage or f.sum() < self.coverage * filled.sum() or len(h) == 0
-                    or np.ptp(h) > self.flat_tol_m):
+            f = F[lo[0] : hi[0] + 1, lo[1] : hi[1] + 1]
+            filled = np.isfinite(H[lo[0] : hi[0] + 1, lo[1] : hi[1] + 1])
+            h = H[lo[0] : hi[0] + 1, lo[1] : hi[1] + 1][f]
+            if (
+                filled.mean() < self.coverage
+                or f.sum() < self.coverage * filled.sum()
+                or len(h) == 0
+                or np.ptp(h) > self.flat_tol_m
+            ):
                 continue
             out[n] = 0.0 <= w[:, 2].min() - h.max() <= self.contact_tol_m
         return out

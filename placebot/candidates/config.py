@@ -38,7 +38,9 @@ class CandidateConfig:
 
     def __post_init__(self) -> None:
         check_int(self, "num_locations", 1, CandidateError)
-        check_positive(self, "headroom_factor", "contact_gap_m", "min_drop_step_m", "search_tol_m", error=CandidateError)
+        check_positive(
+            self, "headroom_factor", "contact_gap_m", "min_drop_step_m", "search_tol_m", error=CandidateError
+        )
         if not (isinstance(self.surface_fraction, (int, float)) and 0.0 <= self.surface_fraction <= 1.0):
             raise CandidateError(f"CandidateConfig.surface_fraction must be in [0, 1], got {self.surface_fraction!r}")
         if self.search_tol_m >= self.contact_gap_m:

@@ -42,8 +42,12 @@ class PlacebotProcess:
     def __init__(self, name: str, args: list[str], log_path: Path) -> None:
         self.name, self.log_path = name, Path(log_path)
         self.log = open(self.log_path, "w")  # noqa: SIM115 (closed in stop())
-        self.proc = subprocess.Popen([sys.executable, "-m", "placebot.cli.main", *args], stdout=self.log,
-                                     stderr=subprocess.STDOUT, env=dict(os.environ, PYTHONUNBUFFERED="1"))
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "placebot.cli.main", *args],
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
+            env=dict(os.environ, PYTHONUNBUFFERED="1"),
+        )
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -81,12 +85,15 @@ def wait_token(session: Any, key: str, proc: PlacebotProcess, timeout_s: float) 
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if not proc.alive():
-            raise CellProcessError(f"{proc.name} exited with code {proc.proc.returncode} while starting:\n{proc.tail()}")
+            raise CellProcessError(
+                f"{proc.name} exited with code {proc.proc.returncode} while starting:\n{proc.tail()}"
+            )
         if list(session.liveliness().get(key, timeout=1.0)):
             return
         time.sleep(0.1)
-    raise CellProcessError(f"{proc.name} did not come up within {timeout_s:.0f} s (no liveliness token {key!r}):\n"
-                           f"{proc.tail()}")
+    raise CellProcessError(
+        f"{proc.name} did not come up within {timeout_s:.0f} s (no liveliness token {key!r}):\n{proc.tail()}"
+    )
 
 
 def ground_truth(session: Any, prefix: str, settle_timeout_s: float) -> dict:
@@ -106,7 +113,9 @@ def ground_truth(session: Any, prefix: str, settle_timeout_s: float) -> dict:
     return truth
 
 
-def ask_place(session: Any, prefix: str, request: dict, timeout_s: float, daemon: PlacebotProcess | None = None) -> dict:
+def ask_place(
+    session: Any, prefix: str, request: dict, timeout_s: float, daemon: PlacebotProcess | None = None
+) -> dict:
     """Send ``request`` on ``{prefix}/place`` and return its one decoded reply (a success or an
     error reply); :class:`CellProcessError` when no reply comes within ``timeout_s`` [s]."""
     from placebot.service.json_payload import dumps, loads
@@ -128,19 +137,25 @@ def hand_over(session: Any, prefix: str, grasp: str, timeout_s: float = 5.0) -> 
         raise CellProcessError(f"no reply from the cell to the hand-over in grasp {grasp!r} within {timeout_s:.0f} s")
     reply = loads(replies[0].ok.payload.to_bytes())
     if "error" in reply:
-        raise CellProcessError(f"the cell refused the hand-over in grasp {grasp!r}: {reply['error']['code']}: "
-                               f"{reply['error']['message']}")
+        raise CellProcessError(
+            f"the cell refused the hand-over in grasp {grasp!r}: {reply['error']['code']}: {reply['error']['message']}"
+        )
     return reply
 
 
-def place_handing_over(session: Any, prefix: str, request: dict, timeout_s: float,
-                       daemon: PlacebotProcess | None = None) -> tuple[dict | None, dict]:
+def place_handing_over(
+    session: Any, prefix: str, request: dict, timeout_s: float, daemon: PlacebotProcess | None = None
+) -> tuple[dict | None, dict]:
     """Place with the grasp the daemon chooses: a plan-only request (``"grasp": "any"``), the
     object handed over into the cell's gripper in the grasp it names (``{prefix}/sim/hold``),
     then ``request`` with that grasp. (the plan-only reply, the executing reply); when the plan
     fails its error reply is both (nothing moved, nothing was handed over)."""
-    plan_req = request | {"request_id": f"{request.get('request_id', 'place')}-plan", "execute": False, "plan": True,
-                          "grasp": "any"}
+    plan_req = request | {
+        "request_id": f"{request.get('request_id', 'place')}-plan",
+        "execute": False,
+        "plan": True,
+        "grasp": "any",
+    }
     planned = ask_place(session, prefix, plan_req, timeout_s, daemon)
     if "error" in planned:
         return planned, planned

@@ -41,26 +41,37 @@ class DatasetCommand(Command):
         if args.dataset_cmd == "show":
             from pathlib import Path
 
-            from placebot.render.pair_file import render_pair_file
             from placebot.dataset.build import Job
             from placebot.dataset.errors import DatasetError
+            from placebot.render.pair_file import render_pair_file
 
             (pair,) = parse_pairs(args.pair)
             job = Job(pair, args.split)
             npz = Path(args.data) / job.filename
             if not npz.is_file():
-                raise DatasetError(f"no pair file {str(npz)!r}; build it with 'placebot dataset build --pairs {pair.key}'")
+                raise DatasetError(
+                    f"no pair file {str(npz)!r}; build it with 'placebot dataset build --pairs {pair.key}'"
+                )
             png = render_pair_file(npz, pair, Path(args.out) if args.out else npz.with_suffix(".png"), args.per_class)
             print(png if png is not None else f"{job.filename} has no placements to show")
             return 0
         if args.dataset_cmd == "crosscheck":
             from placebot.dataset.crosscheck import crosscheck
 
-            r = crosscheck(args.data, parse_pairs(args.pairs), parse_splits(args.split), args.per_class, args.seed,
-                           show_progress=not args.no_progress, workers=args.workers)
-            print(f"stable: {r['agree']} of {r['checked']} placements agree between PyBullet and MuJoCo "
-                  f"({100 * (r['agreement'] or 0):.1f} %); valid: {r['valid_agree']} agree "
-                  f"({100 * (r['valid_agreement'] or 0):.1f} %); report: {args.data}/crosscheck.md")
+            r = crosscheck(
+                args.data,
+                parse_pairs(args.pairs),
+                parse_splits(args.split),
+                args.per_class,
+                args.seed,
+                show_progress=not args.no_progress,
+                workers=args.workers,
+            )
+            print(
+                f"stable: {r['agree']} of {r['checked']} placements agree between PyBullet and MuJoCo "
+                f"({100 * (r['agreement'] or 0):.1f} %); valid: {r['valid_agree']} agree "
+                f"({100 * (r['valid_agreement'] or 0):.1f} %); report: {args.data}/crosscheck.md"
+            )
             return 0
         pairs = parse_pairs(args.pairs)
         splits = parse_splits(args.split)

@@ -27,8 +27,11 @@ class _Lines:
     def update(self, n: int) -> None:
         self.done += n
         if self.done >= self.next or self.done == self.total:
-            print(f"{self.label}: {self.done}/{self.total} models ({time.perf_counter() - self.t0:.0f} s)",
-                  file=sys.stderr, flush=True)
+            print(
+                f"{self.label}: {self.done}/{self.total} models ({time.perf_counter() - self.t0:.0f} s)",
+                file=sys.stderr,
+                flush=True,
+            )
             self.next += max(1, self.total // 10)
 
     def close(self) -> None:
@@ -43,13 +46,20 @@ class EvaluateCommand(Command):
         parser.add_argument("--data", required=True, help="a dataset built by 'placebot dataset build'")
         parser.add_argument("--out", required=True, help="report directory (created)")
         parser.add_argument("--pairs", default=None, help="test pairs, e.g. plate:rack-1,mug:flat (default: the pool)")
-        parser.add_argument("--pool", default=None,
-                            help="pairs that may be training tasks (default: all 27); the test pairs must be among them")
+        parser.add_argument(
+            "--pool",
+            default=None,
+            help="pairs that may be training tasks (default: all 27); the test pairs must be among them",
+        )
         parser.add_argument("--scenarios", default=None, help="SESO,SENO,NESO,NENO (default: all)")
-        parser.add_argument("--methods", default=None,
-                            help="chance,flat-upright,lowest-point,independent,joint,shared (default: all)")
-        parser.add_argument("--quick", action="store_true",
-                            help="one grid point per method (C=1; C=1, lambda_S=1, lambda_B=1): no selection")
+        parser.add_argument(
+            "--methods", default=None, help="chance,flat-upright,lowest-point,independent,joint,shared (default: all)"
+        )
+        parser.add_argument(
+            "--quick",
+            action="store_true",
+            help="one grid point per method (C=1; C=1, lambda_S=1, lambda_B=1): no selection",
+        )
         parser.add_argument("--workers", type=int, default=0, help="training processes (default: one per CPU)")
         parser.add_argument("--seed", type=int, default=0, help="seed of the random baselines (default 0)")
         parser.add_argument("--no-pictures", action="store_true", help="skip the rendered top-5 pictures")
@@ -62,15 +72,24 @@ class EvaluateCommand(Command):
         from placebot.evaluation.runner import run_study
 
         if not Path(args.data).is_dir():
-            raise EvaluationError(f"--data {args.data!r} is not a directory; build one with 'placebot dataset build --out DIR'")
+            raise EvaluationError(
+                f"--data {args.data!r} is not a directory; build one with 'placebot dataset build --out DIR'"
+            )
         out = check_writable_dir(args.out)
         kw = {}
         if args.quick:
             kw = {"grid_C": (1.0,), "grid_shared": ((1.0, 1.0, 1.0),)}
         pool = parse_pairs(args.pool)
         pairs = parse_pairs(args.pairs) if args.pairs else pool
-        cfg = StudyConfig(pairs=pairs, pool=pool, scenarios=parse_scenarios(args.scenarios),
-                          methods=parse_methods(args.methods), workers=args.workers, seed=args.seed, **kw)
+        cfg = StudyConfig(
+            pairs=pairs,
+            pool=pool,
+            scenarios=parse_scenarios(args.scenarios),
+            methods=parse_methods(args.methods),
+            workers=args.workers,
+            seed=args.seed,
+            **kw,
+        )
         show = not args.no_progress and sys.stderr.isatty()
 
         def progress(label: str, total: int):
@@ -79,8 +98,12 @@ class EvaluateCommand(Command):
             return _Lines(label, total) if not args.no_progress else None
 
         if not show:
-            print(f"evaluating {len(cfg.pairs)} pairs, scenarios {','.join(cfg.scenarios)}, "
-                  f"methods {','.join(cfg.methods)} ...", file=sys.stderr, flush=True)
+            print(
+                f"evaluating {len(cfg.pairs)} pairs, scenarios {','.join(cfg.scenarios)}, "
+                f"methods {','.join(cfg.methods)} ...",
+                file=sys.stderr,
+                flush=True,
+            )
         res = run_study(args.data, cfg, progress)
         rep = write_report(res, out)
         plot_metrics(res.records, out)

@@ -24,9 +24,20 @@ from placebot.cli.sim_cmd import SimCommand
 from placebot.cli.train_cmd import TrainCommand
 from placebot.errors import PlacebotError
 
-COMMANDS: tuple[Command, ...] = (ShapesCommand(), DatasetCommand(), TrainCommand(), RankCommand(),
-                                 EvaluateCommand(), DemoCommand(), ServeCommand(), PlaceCommand(), SimCommand(),
-                                 RobotCommand(), PlanCommand(), ExperimentCommand())
+COMMANDS: tuple[Command, ...] = (
+    ShapesCommand(),
+    DatasetCommand(),
+    TrainCommand(),
+    RankCommand(),
+    EvaluateCommand(),
+    DemoCommand(),
+    ServeCommand(),
+    PlaceCommand(),
+    SimCommand(),
+    RobotCommand(),
+    PlanCommand(),
+    ExperimentCommand(),
+)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -44,8 +44,10 @@ def _load_json(text: str, option: str, error: type[Exception]) -> object:
     try:
         return json.loads(source)
     except json.JSONDecodeError as exc:
-        raise error(f"{option} is not valid JSON ({exc.msg} at character {exc.pos}); expected a 4x4 matrix as "
-                    "nested lists, e.g. [[1,0,0,0.55],[0,1,0,0],[0,0,1,0],[0,0,0,1]], or a .json file") from exc
+        raise error(
+            f"{option} is not valid JSON ({exc.msg} at character {exc.pos}); expected a 4x4 matrix as "
+            "nested lists, e.g. [[1,0,0,0.55],[0,1,0,0],[0,0,1,0],[0,0,0,1]], or a .json file"
+        ) from exc
 
 
 def parse_pose(text: str, option: str) -> np.ndarray:
@@ -53,8 +55,10 @@ def parse_pose(text: str, option: str) -> np.ndarray:
     value = _load_json(text, option, PoseError)
     if isinstance(value, dict):
         if "T_area_object" not in value:
-            raise PoseError(f"{option} is a JSON object without 'T_area_object'; expected a 4x4 matrix or a "
-                            "placement row of 'placebot rank --json'")
+            raise PoseError(
+                f"{option} is a JSON object without 'T_area_object'; expected a 4x4 matrix or a "
+                "placement row of 'placebot rank --json'"
+            )
         value = value["T_area_object"]
     return validate_pose(value, option)
 
@@ -72,18 +76,28 @@ class PlanCommand(Command):
     help = "plan the place motion of an object into a placement (segments and sampled trajectory)"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        parser.add_argument("--object", required=True,
-                            help="an object name (see 'placebot shapes list') or a mesh file")
+        parser.add_argument(
+            "--object", required=True, help="an object name (see 'placebot shapes list') or a mesh file"
+        )
         parser.add_argument("--area", required=True, help="an area name or a mesh file")
-        parser.add_argument("--area-pose", required=True,
-                            help="T_base_area: JSON 4x4 (row-major nested lists) or a .json file")
+        parser.add_argument(
+            "--area-pose", required=True, help="T_base_area: JSON 4x4 (row-major nested lists) or a .json file"
+        )
         parser.add_argument("--placement", required=True, help="T_area_object: JSON 4x4, a rank row, or a .json file")
         parser.add_argument("--q0", default=None, help="current joints [rad], JSON list of 6 (default: the ready pose)")
-        parser.add_argument("--grasp", default=None, metavar="NAME|any",
-                            help="the grasp the object is held in (default: its own; 'placebot shapes grasps OBJECT'), "
-                                 "or 'any': the first of its grasps that can be planned")
-        parser.add_argument("--rate-hz", type=float, default=MotionLimits().rate_hz,
-                            help="controller rate of the samples [Hz] (default 500)")
+        parser.add_argument(
+            "--grasp",
+            default=None,
+            metavar="NAME|any",
+            help="the grasp the object is held in (default: its own; 'placebot shapes grasps OBJECT'), "
+            "or 'any': the first of its grasps that can be planned",
+        )
+        parser.add_argument(
+            "--rate-hz",
+            type=float,
+            default=MotionLimits().rate_hz,
+            help="controller rate of the samples [Hz] (default 500)",
+        )
         parser.add_argument("--json", action="store_true", help="print the plan as JSON")
 
     def run(self, args: argparse.Namespace) -> int:
@@ -107,16 +121,20 @@ class PlanCommand(Command):
             print(json.dumps({"object": obj.name, "area": area.name, **plan.to_json()}))
             return 0
         d = np.round(plan.insertion_direction, 3).tolist()
-        print(f"{obj.name} into {area.name}: {plan.duration_s:.3f} s of motion, planned in "
-              f"{plan.planning_time_s * 1e3:.1f} ms ({plan.attempts} attempt(s)); inserted along {d} (area frame), "
-              f"withdrawn {plan.approach_distance_m:.3f} m; grasp {plan.grasp_name} at {plan.grasp_width_m * 1e3:.1f} mm, "
-              f"release {plan.release_width_m * 1e3:.1f} mm")
+        print(
+            f"{obj.name} into {area.name}: {plan.duration_s:.3f} s of motion, planned in "
+            f"{plan.planning_time_s * 1e3:.1f} ms ({plan.attempts} attempt(s)); inserted along {d} (area frame), "
+            f"withdrawn {plan.approach_distance_m:.3f} m; grasp {plan.grasp_name} at {plan.grasp_width_m * 1e3:.1f} mm, "
+            f"release {plan.release_width_m * 1e3:.1f} mm"
+        )
         print(f"{'segment':<10}{'kind':<11}{'start s':>9}{'duration s':>12}{'samples':>9}")
         for s in plan.segments:
             print(f"{s.name:<10}{s.kind:<11}{s.start_s:>9.3f}{s.duration_s:>12.3f}{len(s.samples.t):>9}")
         names = " ".join(plan.joint_names)
-        print(f"\nsamples every {1.0 / plan.rate_hz:g} s; t [s] from the plan's start, then q [rad], qd [rad/s], "
-              f"qdd [rad/s^2] of {names}")
+        print(
+            f"\nsamples every {1.0 / plan.rate_hz:g} s; t [s] from the plan's start, then q [rad], qd [rad/s], "
+            f"qdd [rad/s^2] of {names}"
+        )
         for s in plan.segments:
             smp = s.samples
             for k in range(len(smp.t)):

@@ -42,8 +42,10 @@ class RankCommand(Command):
         scored = score_candidates(obj, area, model, args.seed)
         top = scored.top(args.top)
         rows = [r.to_json() for r in top]
-        timings = {"candidates_s": load_s + scored.timings_s["candidates_s"],
-                   "features_and_scores_s": scored.timings_s["features_and_scores_s"]}
+        timings = {
+            "candidates_s": load_s + scored.timings_s["candidates_s"],
+            "features_and_scores_s": scored.timings_s["features_and_scores_s"],
+        }
         if args.verify:
             t2 = time.perf_counter()
             checks = verify_placements(obj, area, np.stack([r.T_area_object for r in top]))
@@ -51,15 +53,25 @@ class RankCommand(Command):
                 r["verify"] = v.to_json()
             timings["verify_s"] = time.perf_counter() - t2
         pair = scored.pair
-        out = {"object": obj.name, "area": area.name, "model": str(args.model), "method": model.method,
-               "scored_by": scored.scored_by, "candidates": len(scored), "top": rows, "timings_s": timings}
+        out = {
+            "object": obj.name,
+            "area": area.name,
+            "model": str(args.model),
+            "method": model.method,
+            "scored_by": scored.scored_by,
+            "candidates": len(scored),
+            "top": rows,
+            "timings_s": timings,
+        }
         if args.json:
             print(json.dumps(out, indent=2))
             return 0
         print(f"{pair}: {len(scored)} candidates, scored by {out['scored_by']} ({model.method} model {args.model})")
         for r in rows:
             T = np.asarray(r["T_area_object"])
-            line = f"#{r['rank']} score {r['score']:+.3f} candidate {r['candidate']} at {np.round(T[:3, 3], 3).tolist()}"
+            line = (
+                f"#{r['rank']} score {r['score']:+.3f} candidate {r['candidate']} at {np.round(T[:3, 3], 3).tolist()}"
+            )
             if "verify" in r:
                 v = r["verify"]
                 line += f"  {'stable' if v['stable'] else 'UNSTABLE'}{', preferred' if v['preferred'] else ''} (moved {100 * v['moved_m']:.1f} cm, {v['turned_deg']:.0f} deg)"

@@ -15,12 +15,25 @@ class ServeCommand(Command):
     help = "run the place-request daemon: a Zenoh node serving <prefix>/place"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        parser.add_argument("--config", default=None, help="TOML configuration file (default: built-in defaults, "
-                                                            "as in config/placebot.toml)")
-        parser.add_argument("--listen", action="append", default=None, metavar="ENDPOINT",
-                            help="listen here instead of zenoh.listen (repeatable), e.g. tcp/127.0.0.1:7447")
-        parser.add_argument("--connect", action="append", default=None, metavar="ENDPOINT",
-                            help="connect here instead of zenoh.connect (repeatable)")
+        parser.add_argument(
+            "--config",
+            default=None,
+            help="TOML configuration file (default: built-in defaults, as in config/placebot.toml)",
+        )
+        parser.add_argument(
+            "--listen",
+            action="append",
+            default=None,
+            metavar="ENDPOINT",
+            help="listen here instead of zenoh.listen (repeatable), e.g. tcp/127.0.0.1:7447",
+        )
+        parser.add_argument(
+            "--connect",
+            action="append",
+            default=None,
+            metavar="ENDPOINT",
+            help="connect here instead of zenoh.connect (repeatable)",
+        )
 
     def run(self, args: argparse.Namespace) -> int:
         from placebot.service.daemon import Daemon

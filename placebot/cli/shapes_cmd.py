@@ -47,12 +47,16 @@ class ShapesCommand(Command):
             if args.json:
                 print(json.dumps([g.to_json() for g in obj.grasps], indent=2))
                 return 0
-            print(f"{len(obj.grasps)} grasps of {obj.name} (the first is its own; the tool's approach and closing "
-                  "directions in the object's frame):")
+            print(
+                f"{len(obj.grasps)} grasps of {obj.name} (the first is its own; the tool's approach and closing "
+                "directions in the object's frame):"
+            )
             for g in obj.grasps:
                 T = g.T_object_tcp
-                print(f"  {g.name:<18} opening {g.width_m * 1e3:5.1f} mm  at {(T[:3, 3].round(4) + 0.0).tolist()}  approach "
-                      f"{(T[:3, 2].round(3) + 0.0).tolist()}  closing {(T[:3, 1].round(3) + 0.0).tolist()}")
+                print(
+                    f"  {g.name:<18} opening {g.width_m * 1e3:5.1f} mm  at {(T[:3, 3].round(4) + 0.0).tolist()}  approach "
+                    f"{(T[:3, 2].round(3) + 0.0).tolist()}  closing {(T[:3, 1].round(3) + 0.0).tolist()}"
+                )
             return 0
         shapes = [get_shape(n) for n in families()] if args.name == "all" else [get_shape(args.name, args.kind)]
         for shape in shapes:

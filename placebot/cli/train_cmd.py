@@ -20,8 +20,15 @@ def select_hyper(data: str, pairs, method: str, workers: int) -> tuple[dict, dic
     from placebot.evaluation.config import StudyConfig
     from placebot.evaluation.runner import run_study
 
-    cfg = StudyConfig(pairs=pairs, pool=pairs, scenarios=("NENO",), methods=(method,), workers=workers, table2=False,
-                      selection_only=True)
+    cfg = StudyConfig(
+        pairs=pairs,
+        pool=pairs,
+        scenarios=("NENO",),
+        methods=(method,),
+        workers=workers,
+        table2=False,
+        selection_only=True,
+    )
     sel = run_study(data, cfg).selection[method]
     chosen = sel["chosen"]
     chosen = (chosen,) if isinstance(chosen, float) else tuple(chosen)
@@ -41,9 +48,12 @@ class TrainCommand(Command):
         parser.add_argument("--C", type=float, default=DEFAULT_HYPER["C"], help="hinge weight")
         parser.add_argument("--lam-s", type=float, default=DEFAULT_HYPER["lam_s"], help="shared: L1,1 weight on S")
         parser.add_argument("--lam-b", type=float, default=DEFAULT_HYPER["lam_b"], help="shared: L1,inf weight on B")
-        parser.add_argument("--select", action="store_true",
-                            help="choose the hyper-parameters on the training splits by leave-one-task-out "
-                                 "(NENO rule; the grid of 'placebot evaluate') instead of --C/--lam-s/--lam-b")
+        parser.add_argument(
+            "--select",
+            action="store_true",
+            help="choose the hyper-parameters on the training splits by leave-one-task-out "
+            "(NENO rule; the grid of 'placebot evaluate') instead of --C/--lam-s/--lam-b",
+        )
         parser.add_argument("--workers", type=int, default=0, help="--select: processes (default: one per CPU)")
         parser.add_argument("--tol", type=float, default=1e-5, help="relative duality gap to certify (default 1e-5)")
 
@@ -61,7 +71,9 @@ class TrainCommand(Command):
         n = sum(len(y) for _, y in tasks.values())
         pos = sum(int(y.sum()) for _, y in tasks.values())
         s = model.solver
-        print(f"{args.method} model on {len(tasks)} tasks, {n} placements ({pos} valid): objective {s['objective']:.6g}, "
-              f"relative duality gap {s['relative_gap']:.2e} ({s['status']}, {s['iterations']} iterations, "
-              f"{s['time_s']:.1f} CPU s) -> {path}")
+        print(
+            f"{args.method} model on {len(tasks)} tasks, {n} placements ({pos} valid): objective {s['objective']:.6g}, "
+            f"relative duality gap {s['relative_gap']:.2e} ({s['status']}, {s['iterations']} iterations, "
+            f"{s['time_s']:.1f} CPU s) -> {path}"
+        )
         return 0

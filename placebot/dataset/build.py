@@ -172,9 +172,7 @@ def build_dataset(
 def make_summary(rows: list[dict[str, Any]], seed: int, settings: LabelSettings) -> dict[str, Any]:
     """Per-pair counts and totals; depends only on the labels (timings are in build_log.json)."""
     totals = {k: int(sum(r[k] for r in rows)) for k in ("candidates", "collision_free", "stable", "valid")}
-    failures = [
-        {"pair": r["pair"], "split": r["split"], "why": r["failure"]} for r in rows if r.get("valid", 0) == 0
-    ]
+    failures = [{"pair": r["pair"], "split": r["split"], "why": r["failure"]} for r in rows if r.get("valid", 0) == 0]
     return {
         "seed": seed,
         "settings": settings.to_json(),

@@ -49,25 +49,36 @@ def _check_file(data: str, job: Job, per_class: int, seed: int, index: int) -> d
     a, b = stable[idx], m.stable
     valid_mj = m.stable & preferred(obj, area, m.rest_poses)
     return {
-        "pair": job.pair.key, "split": job.split, "checked": int(len(idx)),
+        "pair": job.pair.key,
+        "split": job.split,
+        "checked": int(len(idx)),
         "agree": int((a == b).sum()),
-        "stable_both": int((a & b).sum()), "unstable_both": int((~a & ~b).sum()),
-        "stable_pybullet_only": int((a & ~b).sum()), "stable_mujoco_only": int((~a & b).sum()),
+        "stable_both": int((a & b).sum()),
+        "unstable_both": int((~a & ~b).sum()),
+        "stable_pybullet_only": int((a & ~b).sum()),
+        "stable_mujoco_only": int((~a & b).sum()),
         "disagreeing_indices": idx[a != b].tolist(),
         "valid_agree": int((valid[idx] == valid_mj).sum()),
     }
 
 
 def crosscheck(
-    data: str | Path, pairs: Sequence[Pair], splits: Sequence[str], per_class: int = 10, seed: int = 0,
-    show_progress: bool = True, workers: int | None = None,
+    data: str | Path,
+    pairs: Sequence[Pair],
+    splits: Sequence[str],
+    per_class: int = 10,
+    seed: int = 0,
+    show_progress: bool = True,
+    workers: int | None = None,
 ) -> dict[str, Any]:
     """Re-simulate a seeded sample of each pair file in MuJoCo; write and return the report."""
     d = Path(data)
     jobs = [Job(p, s) for p in pairs for s in splits]
     missing = [j.filename for j in jobs if not (d / j.filename).is_file()]
     if missing:
-        raise DatasetError(f"{str(d)!r} lacks {len(missing)} pair files (e.g. {missing[0]}); build them with 'placebot dataset build'")
+        raise DatasetError(
+            f"{str(d)!r} lacks {len(missing)} pair files (e.g. {missing[0]}); build them with 'placebot dataset build'"
+        )
     if workers is not None and (not isinstance(workers, int) or workers < 1):
         raise DatasetError(f"workers must be an integer >= 1 (or omitted for all cores), got {workers!r}")
     n = min(workers or os.cpu_count() or 1, len(jobs))
@@ -89,9 +100,16 @@ def crosscheck(
     checked = sum(r["checked"] for r in rows)
     agree = sum(r["agree"] for r in rows)
     valid_agree = sum(r["valid_agree"] for r in rows)
-    report = {"per_class": per_class, "seed": seed, "checked": checked, "agree": agree,
-              "agreement": agree / checked if checked else None, "valid_agree": valid_agree,
-              "valid_agreement": valid_agree / checked if checked else None, "pairs": rows}
+    report = {
+        "per_class": per_class,
+        "seed": seed,
+        "checked": checked,
+        "agree": agree,
+        "agreement": agree / checked if checked else None,
+        "valid_agree": valid_agree,
+        "valid_agreement": valid_agree / checked if checked else None,
+        "pairs": rows,
+    }
     write_json_atomic(d / "crosscheck.json", report)
     write_text_atomic(d / "crosscheck.md", crosscheck_markdown(report))
     return report

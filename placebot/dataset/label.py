@@ -86,14 +86,21 @@ def label_pair(
     s = split_seed(seed, pair, split)
     t0 = time.perf_counter()
     cands = generate_candidates(
-        obj, area, s, st.candidates, st.stability.physics,
+        obj,
+        area,
+        s,
+        st.candidates,
+        st.stability.physics,
         progress=(lambda k: progress("candidates", k)) if progress else None,
     )
     t1 = time.perf_counter()
     if progress:
         progress("simulation_total", len(cands.poses))
     res = simulate_placements(
-        obj, area, cands.poses, st.stability,
+        obj,
+        area,
+        cands.poses,
+        st.stability,
         progress=(lambda k: progress("simulation", k)) if progress else None,
         more_work=(lambda k: progress("simulation_total", k)) if progress else None,
     )
@@ -147,5 +154,10 @@ def label_pair(
         else:
             why = f"{stats['stable']} stable candidates, none preferred ({stats['rule']})"
         stats["failure"] = why
-    timings = {"candidates_s": t1 - t0, "simulation_s": t2 - t1, "features_s": t3 - t2, "simulated": int(len(cands.poses))}
+    timings = {
+        "candidates_s": t1 - t0,
+        "simulation_s": t2 - t1,
+        "features_s": t3 - t2,
+        "simulated": int(len(cands.poses)),
+    }
     return arrays, stats, timings

@@ -48,9 +48,7 @@ def parse_pairs(text: str | None) -> tuple[Pair, ...]:
     for item in text.split(","):
         key = item.strip()
         if key not in valid:
-            raise UnknownPairError(
-                f"unknown pair {key!r}; a pair is OBJECT:AREA, one of: {', '.join(valid)}"
-            )
+            raise UnknownPairError(f"unknown pair {key!r}; a pair is OBJECT:AREA, one of: {', '.join(valid)}")
         chosen.append(valid[key])
     return tuple(p for p in STUDY_PAIRS if p in set(chosen))
 

@@ -14,6 +14,15 @@ from placebot.devices.registry import device_types, make_device, register_device
 from placebot.devices.trajectory import JointTrajectory
 
 __all__ = [
-    "Arm", "Camera", "Gripper", "GripperState", "JointState", "JointTrajectory", "StereoFrame",
-    "TrajectoryOutcome", "device_types", "make_device", "register_device",
+    "Arm",
+    "Camera",
+    "Gripper",
+    "GripperState",
+    "JointState",
+    "JointTrajectory",
+    "StereoFrame",
+    "TrajectoryOutcome",
+    "device_types",
+    "make_device",
+    "register_device",
 ]

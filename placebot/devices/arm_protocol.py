@@ -101,17 +101,23 @@ _VEC = {"type": "array", "items": _NUM, "minItems": 1}
 _NAMES = {"type": "array", "items": {"type": "string", "minLength": 1}, "minItems": 1}
 POSE_SCHEMA: dict[str, Any] = {
     "description": "a 4x4 homogeneous rigid transform, row-major nested lists [m]",
-    "type": "array", "minItems": 4, "maxItems": 4,
+    "type": "array",
+    "minItems": 4,
+    "maxItems": 4,
     "items": {"type": "array", "minItems": 4, "maxItems": 4, "items": _NUM},
 }
 _ID = {"type": "string", "minLength": 1, "maxLength": 128}
 _ERROR = {
-    "type": "object", "required": ["code", "message"], "additionalProperties": False,
+    "type": "object",
+    "required": ["code", "message"],
+    "additionalProperties": False,
     "properties": {"code": {"type": "string"}, "message": {"type": "string"}},
 }
 
 JOINT_STATE_SCHEMA: dict[str, Any] = {
-    "title": "arm joint state", "type": "object", "additionalProperties": False,
+    "title": "arm joint state",
+    "type": "object",
+    "additionalProperties": False,
     "required": ["stamp_s", "joint_names", "position_rad", "velocity_rad_s", "moving"],
     "properties": {
         "stamp_s": {**_NUM, "description": "the node's clock [s]"},
@@ -123,7 +129,8 @@ JOINT_STATE_SCHEMA: dict[str, Any] = {
     },
 }
 TRAJECTORY_SCHEMA: dict[str, Any] = {
-    "type": "object", "additionalProperties": False,
+    "type": "object",
+    "additionalProperties": False,
     "required": ["joint_names", "time_from_start_s", "position_rad"],
     "properties": {
         "joint_names": _NAMES,
@@ -133,18 +140,24 @@ TRAJECTORY_SCHEMA: dict[str, Any] = {
     },
 }
 TRAJECTORY_REQUEST_SCHEMA: dict[str, Any] = {
-    "title": "trajectory request", "type": "object", "additionalProperties": False,
+    "title": "trajectory request",
+    "type": "object",
+    "additionalProperties": False,
     "required": ["trajectory_id", "trajectory"],
     "properties": {"trajectory_id": _ID, "trajectory": TRAJECTORY_SCHEMA},
 }
 TRAJECTORY_REPLY_SCHEMA: dict[str, Any] = {
-    "title": "trajectory reply", "type": "object", "additionalProperties": False,
+    "title": "trajectory reply",
+    "type": "object",
+    "additionalProperties": False,
     "required": ["trajectory_id"],
     "properties": {"trajectory_id": {"type": ["string", "null"]}, "accepted": {"const": True}, "error": _ERROR},
     "oneOf": [{"required": ["accepted"]}, {"required": ["error"]}],
 }
 TRAJECTORY_STATUS_SCHEMA: dict[str, Any] = {
-    "title": "trajectory status", "type": "object", "additionalProperties": False,
+    "title": "trajectory status",
+    "type": "object",
+    "additionalProperties": False,
     "required": ["trajectory_id", "state", "stamp_s"],
     "properties": {
         "trajectory_id": _ID,
@@ -155,55 +168,100 @@ TRAJECTORY_STATUS_SCHEMA: dict[str, Any] = {
     },
 }
 STOP_SCHEMA: dict[str, Any] = {
-    "title": "stop", "type": "object", "additionalProperties": False,
+    "title": "stop",
+    "type": "object",
+    "additionalProperties": False,
     "properties": {"reason": {"type": "string"}},
     "description": "any payload (even empty or not JSON) stops; this is what placebot sends",
 }
 GRIPPER_COMMAND_SCHEMA: dict[str, Any] = {
-    "title": "gripper command", "type": "object", "additionalProperties": False, "required": ["command"],
+    "title": "gripper command",
+    "type": "object",
+    "additionalProperties": False,
+    "required": ["command"],
     "properties": {
         "command": {"enum": list(GRIPPER_COMMANDS)},
-        "width_m": {"type": ["number", "null"], "minimum": 0, "description": "target opening [m]; null: fully open / closed"},
+        "width_m": {
+            "type": ["number", "null"],
+            "minimum": 0,
+            "description": "target opening [m]; null: fully open / closed",
+        },
     },
 }
 GRIPPER_STATE_SCHEMA: dict[str, Any] = {
-    "title": "gripper state", "type": "object", "additionalProperties": False,
+    "title": "gripper state",
+    "type": "object",
+    "additionalProperties": False,
     "required": ["stamp_s", "width_m", "holding", "moving"],
-    "properties": {"stamp_s": _NUM, "width_m": {"type": "number", "minimum": 0}, "holding": {"type": "boolean"},
-                   "moving": {"type": "boolean"}},
+    "properties": {
+        "stamp_s": _NUM,
+        "width_m": {"type": "number", "minimum": 0},
+        "holding": {"type": "boolean"},
+        "moving": {"type": "boolean"},
+    },
 }
 GRIPPER_REPLY_SCHEMA: dict[str, Any] = {
-    "title": "gripper reply", "type": "object", "additionalProperties": False,
+    "title": "gripper reply",
+    "type": "object",
+    "additionalProperties": False,
     "properties": {"state": GRIPPER_STATE_SCHEMA, "error": _ERROR},
     "oneOf": [{"required": ["state"]}, {"required": ["error"]}],
 }
 GROUND_TRUTH_SCHEMA: dict[str, Any] = {
-    "title": "simulated ground truth (sim only)", "type": "object", "additionalProperties": True,
+    "title": "simulated ground truth (sim only)",
+    "type": "object",
+    "additionalProperties": True,
     "required": ["stamp_s", "T_base_object", "T_base_area"],
-    "properties": {"stamp_s": _NUM, "T_base_object": POSE_SCHEMA, "T_base_area": POSE_SCHEMA,
-                   "object": {"type": "string"}, "area": {"type": "string"}},
+    "properties": {
+        "stamp_s": _NUM,
+        "T_base_object": POSE_SCHEMA,
+        "T_base_area": POSE_SCHEMA,
+        "object": {"type": "string"},
+        "area": {"type": "string"},
+    },
 }
 HOLD_REQUEST_SCHEMA: dict[str, Any] = {
-    "title": "hand the object over in a grasp (sim only)", "type": "object", "additionalProperties": False,
+    "title": "hand the object over in a grasp (sim only)",
+    "type": "object",
+    "additionalProperties": False,
     "required": ["grasp"],
-    "properties": {"grasp": {"type": "string", "minLength": 1,
-                             "description": "one of the object's grasps (placebot shapes grasps OBJECT)"}},
+    "properties": {
+        "grasp": {
+            "type": "string",
+            "minLength": 1,
+            "description": "one of the object's grasps (placebot shapes grasps OBJECT)",
+        }
+    },
 }
 HOLD_REPLY_SCHEMA: dict[str, Any] = {
-    "title": "hand-over reply (sim only)", "type": "object", "additionalProperties": False,
+    "title": "hand-over reply (sim only)",
+    "type": "object",
+    "additionalProperties": False,
     "oneOf": [{"required": ["grasp", "width_m"]}, {"required": ["error"]}],
-    "properties": {"grasp": {"type": "string"}, "width_m": {**_NUM, "description": "the gripper's opening [m]"},
-                   "error": {"type": "object", "additionalProperties": False, "required": ["code", "message"],
-                             "properties": {"code": {"enum": ["bad_request", "busy", "fault"]},
-                                            "message": {"type": "string"}}}},
+    "properties": {
+        "grasp": {"type": "string"},
+        "width_m": {**_NUM, "description": "the gripper's opening [m]"},
+        "error": {
+            "type": "object",
+            "additionalProperties": False,
+            "required": ["code", "message"],
+            "properties": {"code": {"enum": ["bad_request", "busy", "fault"]}, "message": {"type": "string"}},
+        },
+    },
 }
 
 ARM_SCHEMAS: dict[str, dict[str, Any]] = {
-    "joint_state": JOINT_STATE_SCHEMA, "trajectory_request": TRAJECTORY_REQUEST_SCHEMA,
-    "trajectory_reply": TRAJECTORY_REPLY_SCHEMA, "trajectory_status": TRAJECTORY_STATUS_SCHEMA,
-    "stop": STOP_SCHEMA, "gripper_command": GRIPPER_COMMAND_SCHEMA, "gripper_reply": GRIPPER_REPLY_SCHEMA,
-    "gripper_state": GRIPPER_STATE_SCHEMA, "ground_truth": GROUND_TRUTH_SCHEMA,
-    "hold_request": HOLD_REQUEST_SCHEMA, "hold_reply": HOLD_REPLY_SCHEMA,
+    "joint_state": JOINT_STATE_SCHEMA,
+    "trajectory_request": TRAJECTORY_REQUEST_SCHEMA,
+    "trajectory_reply": TRAJECTORY_REPLY_SCHEMA,
+    "trajectory_status": TRAJECTORY_STATUS_SCHEMA,
+    "stop": STOP_SCHEMA,
+    "gripper_command": GRIPPER_COMMAND_SCHEMA,
+    "gripper_reply": GRIPPER_REPLY_SCHEMA,
+    "gripper_state": GRIPPER_STATE_SCHEMA,
+    "ground_truth": GROUND_TRUTH_SCHEMA,
+    "hold_request": HOLD_REQUEST_SCHEMA,
+    "hold_reply": HOLD_REPLY_SCHEMA,
 }
 
 
@@ -222,16 +280,22 @@ def _field(d: dict, name: str, types: type | tuple[type, ...], what: str) -> Any
     if name not in d:
         raise ArmProtocolError(f"{what} misses the field {name!r}")
     v = d[name]
-    if not isinstance(v, types) or (isinstance(v, bool) and bool not in (types if isinstance(types, tuple) else (types,))):
+    if not isinstance(v, types) or (
+        isinstance(v, bool) and bool not in (types if isinstance(types, tuple) else (types,))
+    ):
         raise ArmProtocolError(f"{what} field {name!r} has the wrong type {type(v).__name__}")
     return v
 
 
 def encode_joint_state(state: JointState) -> dict:
-    return {"stamp_s": state.stamp_s, "joint_names": list(state.joint_names),
-            "position_rad": np.asarray(state.position_rad, dtype=float).tolist(),
-            "velocity_rad_s": np.asarray(state.velocity_rad_s, dtype=float).tolist(),
-            "moving": state.moving, "trajectory_id": state.trajectory_id}
+    return {
+        "stamp_s": state.stamp_s,
+        "joint_names": list(state.joint_names),
+        "position_rad": np.asarray(state.position_rad, dtype=float).tolist(),
+        "velocity_rad_s": np.asarray(state.velocity_rad_s, dtype=float).tolist(),
+        "moving": state.moving,
+        "trajectory_id": state.trajectory_id,
+    }
 
 
 def decode_joint_state(payload: bytes) -> JointState:
@@ -241,11 +305,18 @@ def decode_joint_state(payload: bytes) -> JointState:
     q = np.asarray(_field(d, "position_rad", list, what), dtype=float)
     v = np.asarray(_field(d, "velocity_rad_s", list, what), dtype=float)
     if q.shape != (len(names),) or v.shape != (len(names),):
-        raise ArmProtocolError(f"{what}: position_rad {q.shape} and velocity_rad_s {v.shape} must match {len(names)} joint names")
+        raise ArmProtocolError(
+            f"{what}: position_rad {q.shape} and velocity_rad_s {v.shape} must match {len(names)} joint names"
+        )
     tid = d.get("trajectory_id")
-    return JointState(stamp_s=float(_field(d, "stamp_s", (int, float), what)), joint_names=tuple(names),
-                      position_rad=q, velocity_rad_s=v, moving=bool(_field(d, "moving", bool, what)),
-                      trajectory_id=tid if isinstance(tid, str) else None)
+    return JointState(
+        stamp_s=float(_field(d, "stamp_s", (int, float), what)),
+        joint_names=tuple(names),
+        position_rad=q,
+        velocity_rad_s=v,
+        moving=bool(_field(d, "moving", bool, what)),
+        trajectory_id=tid if isinstance(tid, str) else None,
+    )
 
 
 def encode_trajectory_request(trajectory_id: str, trajectory: JointTrajectory) -> dict:
@@ -297,9 +368,12 @@ def encode_gripper_state(state: GripperState) -> dict:
 def gripper_state_from_json(d: object, what: str = "gripper state") -> GripperState:
     if not isinstance(d, dict):
         raise ArmProtocolError(f"{what} must be a JSON object, got {type(d).__name__}")
-    return GripperState(stamp_s=float(_field(d, "stamp_s", (int, float), what)),
-                        width_m=float(_field(d, "width_m", (int, float), what)),
-                        holding=bool(_field(d, "holding", bool, what)), moving=bool(_field(d, "moving", bool, what)))
+    return GripperState(
+        stamp_s=float(_field(d, "stamp_s", (int, float), what)),
+        width_m=float(_field(d, "width_m", (int, float), what)),
+        holding=bool(_field(d, "holding", bool, what)),
+        moving=bool(_field(d, "moving", bool, what)),
+    )
 
 
 def decode_gripper_state(payload: bytes) -> GripperState:

@@ -59,8 +59,11 @@ class JointTrajectory:
         return len(self.time_from_start_s)
 
     def to_json(self) -> dict:
-        out = {"joint_names": list(self.joint_names), "time_from_start_s": self.time_from_start_s.tolist(),
-               "position_rad": self.position_rad.tolist()}
+        out = {
+            "joint_names": list(self.joint_names),
+            "time_from_start_s": self.time_from_start_s.tolist(),
+            "position_rad": self.position_rad.tolist(),
+        }
         if self.velocity_rad_s is not None:
             out["velocity_rad_s"] = self.velocity_rad_s.tolist()
         return out

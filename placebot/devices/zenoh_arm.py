@@ -66,10 +66,20 @@ class ZenohArm(Arm):
         goal_tolerance_rad: float = 0.01,
         client_id: str = "placebot",
     ) -> None:
-        check_timeouts("ZenohArm", joint_state_timeout_s=joint_state_timeout_s, command_timeout_s=command_timeout_s,
-                       trajectory_margin_s=trajectory_margin_s)
-        if isinstance(goal_tolerance_rad, bool) or not isinstance(goal_tolerance_rad, (int, float)) or not goal_tolerance_rad > 0:
-            raise DeviceError(f"ZenohArm.goal_tolerance_rad must be a positive number of radians, got {goal_tolerance_rad!r}")
+        check_timeouts(
+            "ZenohArm",
+            joint_state_timeout_s=joint_state_timeout_s,
+            command_timeout_s=command_timeout_s,
+            trajectory_margin_s=trajectory_margin_s,
+        )
+        if (
+            isinstance(goal_tolerance_rad, bool)
+            or not isinstance(goal_tolerance_rad, (int, float))
+            or not goal_tolerance_rad > 0
+        ):
+            raise DeviceError(
+                f"ZenohArm.goal_tolerance_rad must be a positive number of radians, got {goal_tolerance_rad!r}"
+            )
         self.keys = ArmKeys(prefix, node)
         self._session = session
         self._jst_timeout_s = float(joint_state_timeout_s)
@@ -151,8 +161,10 @@ class ZenohArm(Arm):
         if st is None:
             raise ArmLostError(f"no joint state received from the arm node on {self.keys.joint_state!r}")
         if age > self._jst_timeout_s:
-            raise ArmLostError(f"the arm node's joint state on {self.keys.joint_state!r} is {age:.2f} s old "
-                               f"(more than {self._jst_timeout_s} s)")
+            raise ArmLostError(
+                f"the arm node's joint state on {self.keys.joint_state!r} is {age:.2f} s old "
+                f"(more than {self._jst_timeout_s} s)"
+            )
         return st
 
     def stop(self, reason: str = "stop requested") -> None:
@@ -168,11 +180,14 @@ class ZenohArm(Arm):
         on_sent: Callable[[str], None] | None = None,
     ) -> TrajectoryOutcome:
         if not self.is_alive():
-            raise ArmLostError(f"the arm node {self.keys.base!r} is not alive (no liveliness token at {self.keys.alive!r})")
+            raise ArmLostError(
+                f"the arm node {self.keys.base!r} is not alive (no liveliness token at {self.keys.alive!r})"
+            )
         current = self.joint_state()
         if current.joint_names != trajectory.joint_names:
-            raise ExecutionError(f"the trajectory's joints {list(trajectory.joint_names)} are not the arm's "
-                                 f"{list(current.joint_names)}")
+            raise ExecutionError(
+                f"the trajectory's joints {list(trajectory.joint_names)} are not the arm's {list(current.joint_names)}"
+            )
         tid = f"{self._client_id}-{next(self._ids)}"
         with self._cond:
             self._status[tid] = ("sent", "", time.monotonic())
@@ -182,17 +197,26 @@ class ZenohArm(Arm):
             with self._cond:
                 self._status.pop(tid, None)
 
-    def _run(self, tid: str, trajectory: JointTrajectory, cancelled: Callable[[], bool] | None,
-             on_sent: Callable[[str], None] | None) -> TrajectoryOutcome:
+    def _run(
+        self,
+        tid: str,
+        trajectory: JointTrajectory,
+        cancelled: Callable[[], bool] | None,
+        on_sent: Callable[[str], None] | None,
+    ) -> TrajectoryOutcome:
         payload = dumps(encode_trajectory_request(tid, trajectory))
         replies = list(self._session.get(self.keys.trajectory, payload=payload, timeout=self._command_timeout_s))
         if not replies:
             err = ArmLostError if not self.is_alive() else ExecutionError
-            raise err(f"the arm node did not answer trajectory {tid} on {self.keys.trajectory!r} within "
-                      f"{self._command_timeout_s} s")
+            raise err(
+                f"the arm node did not answer trajectory {tid} on {self.keys.trajectory!r} within "
+                f"{self._command_timeout_s} s"
+            )
         reply = replies[0]
         if reply.ok is None:
-            raise ExecutionError(f"the arm node answered trajectory {tid} with an error: {reply.err.payload.to_string()}")
+            raise ExecutionError(
+                f"the arm node answered trajectory {tid} with an error: {reply.err.payload.to_string()}"
+            )
         accepted, why = decode_trajectory_reply(reply.ok.payload.to_bytes())
         if not accepted:
             raise ExecutionError(f"the arm node rejected trajectory {tid}: {why}")
@@ -213,16 +237,21 @@ class ZenohArm(Arm):
                 raise StoppedError(f"trajectory {tid} was stopped by request")
             if not alive:
                 self.stop(f"arm node lost during trajectory {tid}")
-                raise ArmLostError(f"the arm node {self.keys.base!r} went away during trajectory {tid} "
-                                   "(its liveliness token vanished)")
+                raise ArmLostError(
+                    f"the arm node {self.keys.base!r} went away during trajectory {tid} (its liveliness token vanished)"
+                )
             if state_age > self._jst_timeout_s:
                 self.stop(f"no joint state during trajectory {tid}")
-                raise ArmLostError(f"no joint state from {self.keys.base!r} for {state_age:.2f} s during trajectory "
-                                   f"{tid} (limit {self._jst_timeout_s} s)")
+                raise ArmLostError(
+                    f"no joint state from {self.keys.base!r} for {state_age:.2f} s during trajectory "
+                    f"{tid} (limit {self._jst_timeout_s} s)"
+                )
             if time.monotonic() > deadline:
                 self.stop(f"trajectory {tid} overran")
-                raise ExecutionError(f"trajectory {tid} did not finish within its {trajectory.duration_s:.2f} s "
-                                     f"+ {self._margin_s} s margin")
+                raise ExecutionError(
+                    f"trajectory {tid} did not finish within its {trajectory.duration_s:.2f} s "
+                    f"+ {self._margin_s} s margin"
+                )
         if state == "failed":
             raise ExecutionError(f"the arm node failed trajectory {tid}: {msg or 'no reason given'}")
         if state == "stopped":
@@ -242,8 +271,9 @@ class ZenohArm(Arm):
             q = self._state.position_rad  # type: ignore[union-attr]
         err = float(np.max(np.abs(q - trajectory.position_rad[-1])))
         if err > self._goal_tol:
-            raise ExecutionError(f"trajectory {tid} ended {err:.4f} rad from its last waypoint "
-                                 f"(tolerance {self._goal_tol} rad)")
+            raise ExecutionError(
+                f"trajectory {tid} ended {err:.4f} rad from its last waypoint (tolerance {self._goal_tol} rad)"
+            )
 
     def close(self) -> None:
         for s in self._subs:

@@ -22,8 +22,14 @@ class ZenohGripper(Gripper):
     """The gripper of the arm node ``{prefix}/{node}``; a command may take up to
     ``command_timeout_s`` [s] (the node answers when the plates stop)."""
 
-    def __init__(self, session: Any, prefix: str = "placebot", node: str = "arm", command_timeout_s: float = 5.0,
-                 state_timeout_s: float = 1.0) -> None:
+    def __init__(
+        self,
+        session: Any,
+        prefix: str = "placebot",
+        node: str = "arm",
+        command_timeout_s: float = 5.0,
+        state_timeout_s: float = 1.0,
+    ) -> None:
         check_timeouts("ZenohGripper", command_timeout_s=command_timeout_s, state_timeout_s=state_timeout_s)
         self.keys = ArmKeys(prefix, node)
         self._session = session
@@ -44,12 +50,16 @@ class ZenohGripper(Gripper):
             self._state, self._rx = st, time.monotonic()
 
     def _command(self, command: str, width_m: float | None) -> GripperState:
-        if width_m is not None and (isinstance(width_m, bool) or not isinstance(width_m, (int, float)) or not width_m >= 0):
+        if width_m is not None and (
+            isinstance(width_m, bool) or not isinstance(width_m, (int, float)) or not width_m >= 0
+        ):
             raise GripperError(f"gripper width must be a number of metres >= 0, got {width_m!r}")
         payload = dumps({"command": command, "width_m": width_m})
         replies = list(self._session.get(self.keys.gripper_command, payload=payload, timeout=self._timeout_s))
         if not replies:
-            raise GripperError(f"the gripper did not answer {command!r} on {self.keys.gripper_command!r} within {self._timeout_s} s")
+            raise GripperError(
+                f"the gripper did not answer {command!r} on {self.keys.gripper_command!r} within {self._timeout_s} s"
+            )
         if replies[0].ok is None:
             raise GripperError(f"the gripper answered {command!r} with an error: {replies[0].err.payload.to_string()}")
         try:

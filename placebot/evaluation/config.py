@@ -15,7 +15,10 @@ LEARNED_METHODS: tuple[str, ...] = ("independent", "joint", "shared")
 METHODS: tuple[str, ...] = BASELINE_METHODS + LEARNED_METHODS
 
 FEATURE_GROUPS: dict[str, slice] = {
-    "contact": slice(0, 3), "caging": slice(3, 24), "signature": slice(24, 120), "all": slice(0, 120),
+    "contact": slice(0, 3),
+    "caging": slice(3, 24),
+    "signature": slice(24, 120),
+    "all": slice(0, 120),
 }
 """Table II's feature sets, by index range (see :mod:`placebot.features`)."""
 
@@ -40,7 +43,13 @@ class StudyConfig:
     grid_C: tuple[float, ...] = (0.01, 0.1, 1.0)
     """C for the independent and joint SVMs."""
     grid_shared: tuple[tuple[float, float, float], ...] = (
-        (0.1, 0.1, 1.0), (0.1, 1.0, 1.0), (0.1, 1.0, 10.0), (1.0, 1.0, 1.0), (1.0, 1.0, 10.0), (1.0, 10.0, 10.0))
+        (0.1, 0.1, 1.0),
+        (0.1, 1.0, 1.0),
+        (0.1, 1.0, 10.0),
+        (1.0, 1.0, 1.0),
+        (1.0, 1.0, 10.0),
+        (1.0, 10.0, 10.0),
+    )
     """(C, lambda_S, lambda_B) for the shared-sparsity SVM."""
     tol: float = 1e-3
     """Relative duality gap every trained model must certify."""
@@ -61,8 +70,9 @@ class StudyConfig:
             raise EvaluationError("no pairs to evaluate")
         outside = [p.key for p in self.pairs if p not in self.pool]
         if outside:
-            raise EvaluationError(f"test pairs {', '.join(outside)} are not in the pool "
-                                  f"({', '.join(p.key for p in self.pool)})")
+            raise EvaluationError(
+                f"test pairs {', '.join(outside)} are not in the pool ({', '.join(p.key for p in self.pool)})"
+            )
         for s in self.scenarios:
             if s not in SCENARIOS:
                 raise EvaluationError(f"unknown scenario {s!r}; valid: {choices(SCENARIOS)}")

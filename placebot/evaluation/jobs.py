@@ -75,10 +75,20 @@ def run_independent(job: IndependentJob) -> tuple[tuple, dict]:
         sl = FEATURE_GROUPS[group]
         for C in job.grid_C:
             t0 = time.perf_counter()
-            m = train_model({job.pair.key: (tr.features[:, sl], tr.valid)}, "independent", 0, tr.digest,
-                            C=C, tol=job.tol, max_iter=job.max_iter)
-            scores = {(q.key, s): m.scores(cached_split(job.data, q, s).features[:, sl], job.pair.key)
-                      for q in job.pool for s in job.splits}
+            m = train_model(
+                {job.pair.key: (tr.features[:, sl], tr.valid)},
+                "independent",
+                0,
+                tr.digest,
+                C=C,
+                tol=job.tol,
+                max_iter=job.max_iter,
+            )
+            scores = {
+                (q.key, s): m.scores(cached_split(job.data, q, s).features[:, sl], job.pair.key)
+                for q in job.pool
+                for s in job.splits
+            }
             out[(C, group)] = {"scores": scores, "solver": _solver_info(m), "wall_s": time.perf_counter() - t0}
     return job.key, out
 
@@ -99,8 +109,10 @@ def run_multitask(job: MultiTaskJob) -> tuple[tuple, dict]:
     scores = {s: m.scores(cached_split(job.data, job.test, s).features, job.test.key) for s in job.splits}
     extra = {}
     if m.S is not None:
-        extra = {"shared_features": int(np.count_nonzero(np.abs(m.B).max(axis=0) > 1e-9)),
-                 "sparse_entries": int(np.count_nonzero(np.abs(m.S) > 1e-9))}
+        extra = {
+            "shared_features": int(np.count_nonzero(np.abs(m.B).max(axis=0) > 1e-9)),
+            "sparse_entries": int(np.count_nonzero(np.abs(m.S) > 1e-9)),
+        }
     return job.key, {"scores": scores, "solver": _solver_info(m) | extra, "wall_s": time.perf_counter() - t0}
 
 

@@ -2,15 +2,28 @@
 
 from __future__ import annotations
 
-TABLE2 = {"chance": (29.4, 0.10), "contact": (13.3, 0.64), "caging": (5.0, 0.69), "signature": (2.6, 0.82),
-          "all": (1.0, 0.96)}
+TABLE2 = {
+    "chance": (29.4, 0.10),
+    "contact": (13.3, 0.64),
+    "caging": (5.0, 0.69),
+    "signature": (2.6, 0.82),
+    "all": (1.0, 0.96),
+}
 """Features, SESO, independent SVM: (R0, Pre@5)."""
 
 TABLE3 = {"chance": (29.4, 0.10), "joint": (9.4, 0.54), "independent": (5.3, 0.61), "shared": (1.9, 0.66)}
 """NENO: (R0, Pre@5)."""
 
-TABLE4_COLUMNS = ("chance", "flat-upright", "lowest-point", "independent/SESO", "independent/SENO",
-                  "independent/NESO", "independent/NENO", "shared/NENO")
+TABLE4_COLUMNS = (
+    "chance",
+    "flat-upright",
+    "lowest-point",
+    "independent/SESO",
+    "independent/SENO",
+    "independent/NESO",
+    "independent/NENO",
+    "shared/NENO",
+)
 
 _ENV = {
     "rack-1": (3.8, 0.15, 1.8, 0.50, 1.3, 0.75, 1.0, 0.85, 1.0, 0.90, 1.3, 0.85, 2.3, 0.75, 1.3, 0.70),

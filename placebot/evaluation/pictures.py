@@ -19,9 +19,19 @@ PREFERENCE = (("shared", "NENO"), ("independent", "NENO"), ("shared", "SESO"), (
 def render_top5(data: str | Path, res, pairs: list[Pair], out: str | Path) -> list[Path]:
     paths = []
     for p in pairs:
-        rec = next((r for m, s in PREFERENCE for r in res.records
-                    if r["pair"] == p.key and r["method"] == m and r["scenario"] == s and r["features"] == "all"
-                    and r["available"]), None)
+        rec = next(
+            (
+                r
+                for m, s in PREFERENCE
+                for r in res.records
+                if r["pair"] == p.key
+                and r["method"] == m
+                and r["scenario"] == s
+                and r["features"] == "all"
+                and r["available"]
+            ),
+            None,
+        )
         if rec is None:
             continue
         d = cached_split(data, p, "test")
@@ -29,6 +39,15 @@ def render_top5(data: str | Path, res, pairs: list[Pair], out: str | Path) -> li
         labels = ["valid" if d.valid[i] else ("stable" if d.stable[i] else "unstable") for i in top]
         captions = [f"#{k + 1} ({rec['method']} {rec['scenario']}): {lab}" for k, lab in enumerate(labels)]
         png = Path(out) / f"top5_{p.stem}.png"
-        paths.append(render_placements(get_shape(p.object, "object"), get_shape(p.area, "area"),
-                                       np.asarray(d.candidates.poses)[top], labels, captions, png, columns=5))
+        paths.append(
+            render_placements(
+                get_shape(p.object, "object"),
+                get_shape(p.area, "area"),
+                np.asarray(d.candidates.poses)[top],
+                labels,
+                captions,
+                png,
+                columns=5,
+            )
+        )
     return paths

@@ -30,10 +30,15 @@ def plot_metrics(records: list[dict], out: str | Path) -> list[Path]:
     names = [column_name(m, s) for m, s in cols]
     ours = [mean_of(select(records, m, s)) for m, s in cols]
     ref = [paper.TABLE4_AVERAGE.get(n) for n in names]
-    ref = [r if r is not None else (paper.TABLE3[n.split("/")[0]] if n == "joint/NENO" else None) for r, n in zip(ref, names)]
+    ref = [
+        r if r is not None else (paper.TABLE3[n.split("/")[0]] if n == "joint/NENO" else None)
+        for r, n in zip(ref, names)
+    ]
     paths = []
-    for idx, fname, ylabel, log in ((0, "r0_by_method.png", "mean R0 (lower is better)", True),
-                                    (1, "pre5_by_method.png", "mean Pre@5 (higher is better)", False)):
+    for idx, fname, ylabel, log in (
+        (0, "r0_by_method.png", "mean R0 (lower is better)", True),
+        (1, "pre5_by_method.png", "mean Pre@5 (higher is better)", False),
+    ):
         fig, ax = plt.subplots(figsize=(max(6.0, 0.75 * len(cols) + 2), 4.0))
         x = np.arange(len(cols))
         ax.bar(x - 0.2, [o[idx] for o in ours], 0.4, label="placebot", color="#2b6cb0")
@@ -48,6 +53,8 @@ def plot_metrics(records: list[dict], out: str | Path) -> list[Path]:
         else:
             ax.set_ylim(0, 1.05)
         ax.legend(fontsize=8)
-        ax.set_title(f"{ylabel.split(' (')[0]} over {ours[0][2] if ours else 0} test pairs, by method and scenario", fontsize=9)
+        ax.set_title(
+            f"{ylabel.split(' (')[0]} over {ours[0][2] if ours else 0} test pairs, by method and scenario", fontsize=9
+        )
         paths.append(_save(fig, Path(out) / fname))
     return paths

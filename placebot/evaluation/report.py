@@ -35,12 +35,26 @@ def report_dict(res: StudyResult) -> dict:
         recs = select(res.records, m, s)
         if recs:
             a, p5, n = mean_of(recs)
-            cols[column_name(m, s)] = {"r0": a, "pre5": p5, "pairs": n, "unavailable": [r["pair"] for r in recs if not r["available"]]}
+            cols[column_name(m, s)] = {
+                "r0": a,
+                "pre5": p5,
+                "pairs": n,
+                "unavailable": [r["pair"] for r in recs if not r["available"]],
+            }
     return {
-        "format": REPORT_FORMAT, "placebot": __version__, "data_digest": res.data_digest,
-        "config": {"pairs": [p.key for p in cfg.pairs], "scenarios": list(cfg.scenarios), "methods": list(cfg.methods),
-                   "grid_C": list(cfg.grid_C), "grid_shared": [list(g) for g in cfg.grid_shared], "tol": cfg.tol,
-                   "random_draws": cfg.random_draws, "seed": cfg.seed},
+        "format": REPORT_FORMAT,
+        "placebot": __version__,
+        "data_digest": res.data_digest,
+        "config": {
+            "pairs": [p.key for p in cfg.pairs],
+            "scenarios": list(cfg.scenarios),
+            "methods": list(cfg.methods),
+            "grid_C": list(cfg.grid_C),
+            "grid_shared": [list(g) for g in cfg.grid_shared],
+            "tol": cfg.tol,
+            "random_draws": cfg.random_draws,
+            "seed": cfg.seed,
+        },
         "tie_rule": "scores sorted high to low; equal scores keep the pair file's candidate order",
         "averages": cols,
         "selection": res.selection,
@@ -59,20 +73,31 @@ def _table(header: list[str], rows: list[list[str]]) -> str:
 
 def report_markdown(res: StudyResult, rep: dict) -> str:
     recs = res.records
-    L = ["# Placing study report", "",
-         f"placebot {__version__}; data digest `{res.data_digest}`; {len(res.config.pairs)} test pairs; "
-         f"every cell is **R0 / Pre@5** (R0: rank of the first valid placement, 1 is best; Pre@5: valid among the "
-         f"top five). Ours first, the paper's in brackets. Ties: {rep['tie_rule']}. Hyper-parameters were chosen on "
-         f"training splits only (leave-one-task-out, NENO rule); the test splits were used for nothing but these numbers.", ""]
+    L = [
+        "# Placing study report",
+        "",
+        f"placebot {__version__}; data digest `{res.data_digest}`; {len(res.config.pairs)} test pairs; "
+        f"every cell is **R0 / Pre@5** (R0: rank of the first valid placement, 1 is best; Pre@5: valid among the "
+        f"top five). Ours first, the paper's in brackets. Ties: {rep['tie_rule']}. Hyper-parameters were chosen on "
+        f"training splits only (leave-one-task-out, NENO rule); the test splits were used for nothing but these numbers.",
+        "",
+    ]
     # Table II
-    t2 = [("chance", None, "all", "chance")] + [("independent", "SESO", g, g) for g in ("contact", "caging", "signature", "all")]
+    t2 = [("chance", None, "all", "chance")] + [
+        ("independent", "SESO", g, g) for g in ("contact", "caging", "signature", "all")
+    ]
     row = []
     for m, s, f, name in t2:
         a, p5, n = mean_of(select(recs, m, s, f))
         pr = paper.TABLE2[name]
         row.append(f"{_pair_cell(a, p5)} ({pr[0]} / {pr[1]:.2f})")
     if any(select(recs, "independent", "SESO", "contact")):
-        L += ["## Table II: features (SESO, independent SVM)", "", _table(["chance", "contact", "caging", "signature", "all"], [row]), ""]
+        L += [
+            "## Table II: features (SESO, independent SVM)",
+            "",
+            _table(["chance", "contact", "caging", "signature", "all"], [row]),
+            "",
+        ]
     # Table III
     row, have = [], False
     for m, s in (("chance", None), ("joint", "NENO"), ("independent", "NENO"), ("shared", "NENO")):
@@ -81,12 +106,19 @@ def report_markdown(res: StudyResult, rep: dict) -> str:
         pr = paper.TABLE3[m]
         row.append(f"{_pair_cell(a, p5)} ({pr[0]} / {pr[1]:.2f})")
     if have:
-        L += ["## Table III: learning methods (NENO)", "", _table(["chance", "joint", "independent", "shared"], [row]), ""]
+        L += [
+            "## Table III: learning methods (NENO)",
+            "",
+            _table(["chance", "joint", "independent", "shared"], [row]),
+            "",
+        ]
     # Table IV
     cols = [(m, s) for m, s in COLUMNS if select(recs, m, s)]
     header = ["", ""] + [column_name(m, s) for m, s in cols]
-    for by, title, ref in (("area", "environment-wise, averaged over the objects", paper.TABLE4_BY_AREA),
-                           ("object", "object-wise, averaged over the environments", paper.TABLE4_BY_OBJECT)):
+    for by, title, ref in (
+        ("area", "environment-wise, averaged over the objects", paper.TABLE4_BY_AREA),
+        ("object", "object-wise, averaged over the environments", paper.TABLE4_BY_OBJECT),
+    ):
         g = {c: grouped(recs, *c, by=by) for c in cols}
         keys = []
         for r in recs:
@@ -118,9 +150,15 @@ def report_markdown(res: StudyResult, rep: dict) -> str:
         n_valid = next(r["valid"] for r in recs if r["pair"] == p.key)
         n_c = next(r["candidates"] for r in recs if r["pair"] == p.key)
         rows.append([p.key, f"{n_valid}/{n_c}"] + cells)
-    L += ["## Every test pair", "", "(valid / collision-free test candidates, then R0 / Pre@5 per column; '-': "
-          "no training pair in that scenario, the paper's '-')", "",
-          _table(["pair", "valid"] + [column_name(*c) for c in cols], rows), ""]
+    L += [
+        "## Every test pair",
+        "",
+        "(valid / collision-free test candidates, then R0 / Pre@5 per column; '-': "
+        "no training pair in that scenario, the paper's '-')",
+        "",
+        _table(["pair", "valid"] + [column_name(*c) for c in cols], rows),
+        "",
+    ]
     # expectations
     L += ["## The paper's expectations, checked on these numbers", ""]
     for o in rep["orderings"]:
@@ -129,11 +167,19 @@ def report_markdown(res: StudyResult, rep: dict) -> str:
     L += ["", "## Reading: where and why ours differ from the paper's", ""] + reading(res)
     L += ["", "## Hyper-parameters (chosen on training splits)", ""]
     for m, sel in res.selection.items():
-        L.append(f"- {m}: chose {sel['chosen']} from " + ", ".join(
-            f"{g['hyper']} (Pre@5 {g['mean_pre5_train']:.2f}, R0 {g['mean_r0_train']:.1f})" for g in sel["grid"]))
+        L.append(
+            f"- {m}: chose {sel['chosen']} from "
+            + ", ".join(
+                f"{g['hyper']} (Pre@5 {g['mean_pre5_train']:.2f}, R0 {g['mean_r0_train']:.1f})" for g in sel["grid"]
+            )
+        )
     L += ["", "## Timings", ""] + [f"- {k}: {v:.1f} s" for k, v in res.timings.items()]
-    L += ["", "Plots: `r0_by_method.png`, `pre5_by_method.png`; pictures of top-5 placements: `top5_*.png`. "
-          "A reading of these results beside the paper's is in `docs/study.md` of the repository.", ""]
+    L += [
+        "",
+        "Plots: `r0_by_method.png`, `pre5_by_method.png`; pictures of top-5 placements: `top5_*.png`. "
+        "A reading of these results beside the paper's is in `docs/study.md` of the repository.",
+        "",
+    ]
     return "\n".join(L)
 
 
@@ -152,9 +198,13 @@ def reading(res: StudyResult) -> list[str]:
     if gaps:
         worse = [g for g in gaps if g[0] < -0.05]
         better = [g for g in gaps if g[0] > 0.05]
-        out.append("- Mean Pre@5 below the paper's by more than 0.05: " + (", ".join(
-            f"{g[1]} {g[2]:.2f} vs {g[3]:.2f}" for g in sorted(worse)) or "none") + "; above it: " + (", ".join(
-            f"{g[1]} {g[2]:.2f} vs {g[3]:.2f}" for g in sorted(better, reverse=True)) or "none") + ".")
+        out.append(
+            "- Mean Pre@5 below the paper's by more than 0.05: "
+            + (", ".join(f"{g[1]} {g[2]:.2f} vs {g[3]:.2f}" for g in sorted(worse)) or "none")
+            + "; above it: "
+            + (", ".join(f"{g[1]} {g[2]:.2f} vs {g[3]:.2f}" for g in sorted(better, reverse=True)) or "none")
+            + "."
+        )
     # 2. stability against preference: Pre@5 of the same rankings judged on the stable label only
     rows = []
     for m, s in COLUMNS:
@@ -168,24 +218,31 @@ def reading(res: StudyResult) -> list[str]:
             st.append(float(np.mean([precision_at(x, res.stable[r["pair"]], 5) for x in rows_])))
         rows.append(f"{column_name(m, s)} {np.mean(st):.2f} stable / {np.mean([r['pre5'] for r in ok]):.2f} valid")
     if rows:
-        out.append("- Stability against preference (mean Pre@5 of the same rankings, counting a stable placement "
-                   "as a hit, then a valid one): " + "; ".join(rows) + ". Where a column finds stable placements "
-                   "well above chance but valid ones near chance, the models transfer stability and not the "
-                   "preferred orientation, which the per-pair rules change between tasks (e.g. a mug upright on a "
-                   "table but upside down in a rack).")
+        out.append(
+            "- Stability against preference (mean Pre@5 of the same rankings, counting a stable placement "
+            "as a hit, then a valid one): " + "; ".join(rows) + ". Where a column finds stable placements "
+            "well above chance but valid ones near chance, the models transfer stability and not the "
+            "preferred orientation, which the per-pair rules change between tasks (e.g. a mug upright on a "
+            "table but upside down in a rack)."
+        )
     # 3. how rare positives are
     frac = {k: float(v.mean()) for k, v in res.labels.items() if len(v)}
     if frac:
         by_area: dict[str, list[float]] = {}
         for k, f in frac.items():
             by_area.setdefault(k.split(":")[1], []).append(f)
-        out.append("- Valid placements among the collision-free test candidates: " + ", ".join(
-            f"{a} {100 * np.mean(v):.1f} %" for a, v in by_area.items()) + f" (fewest: {min(frac, key=frac.get)} "
+        out.append(
+            "- Valid placements among the collision-free test candidates: "
+            + ", ".join(f"{a} {100 * np.mean(v):.1f} %" for a, v in by_area.items())
+            + f" (fewest: {min(frac, key=frac.get)} "
             f"{100 * min(frac.values()):.1f} %). The paper's chance R0 of 3.8-5.0 in the racks implies about a fifth "
-            "of its rack candidates were valid; a task with a handful of positives teaches little that holds elsewhere.")
-    out.append("- Every candidate is lowered onto its support before it is labelled (docs/dataset.md), so the "
-               "supporting-contact features, which tell resting from floating in the paper's data, carry less here "
-               "(Table II's contact column).")
+            "of its rack candidates were valid; a task with a handful of positives teaches little that holds elsewhere."
+        )
+    out.append(
+        "- Every candidate is lowered onto its support before it is labelled (docs/dataset.md), so the "
+        "supporting-contact features, which tell resting from floating in the paper's data, carry less here "
+        "(Table II's contact column)."
+    )
     return out
 
 

@@ -83,23 +83,34 @@ def _run_jobs(jobs: list, workers: int, progress: Callable[[str, int], Iterable]
     return out
 
 
-def _select(name: str, grid: list, train_metric: Callable[[object, Pair], tuple[float, float]],
-            pairs: tuple[Pair, ...]) -> tuple[object, dict]:
+def _select(
+    name: str, grid: list, train_metric: Callable[[object, Pair], tuple[float, float]], pairs: tuple[Pair, ...]
+) -> tuple[object, dict]:
     """The grid point with the best mean training-split Pre@5, then R0, then grid order."""
     rows = []
     for g in grid:
         vals = [train_metric(g, t) for t in pairs]
         vals = [v for v in vals if v is not None]
-        rows.append({"hyper": g, "mean_r0_train": float(np.mean([v[0] for v in vals])),
-                     "mean_pre5_train": float(np.mean([v[1] for v in vals])), "held_out": len(vals)})
+        rows.append(
+            {
+                "hyper": g,
+                "mean_r0_train": float(np.mean([v[0] for v in vals])),
+                "mean_pre5_train": float(np.mean([v[1] for v in vals])),
+                "held_out": len(vals),
+            }
+        )
     best = min(range(len(rows)), key=lambda i: (-rows[i]["mean_pre5_train"], rows[i]["mean_r0_train"], i))
     log.info("%s: chose %s", name, rows[best]["hyper"])
-    return grid[best], {"rule": "leave-one-task-out (NENO) on training splits; best mean Pre@5, then R0",
-                        "grid": rows, "chosen": rows[best]["hyper"]}
+    return grid[best], {
+        "rule": "leave-one-task-out (NENO) on training splits; best mean Pre@5, then R0",
+        "grid": rows,
+        "chosen": rows[best]["hyper"],
+    }
 
 
-def run_study(data: str | Path, config: StudyConfig,
-              progress: Callable[[str, int], Iterable] | None = None) -> StudyResult:
+def run_study(
+    data: str | Path, config: StudyConfig, progress: Callable[[str, int], Iterable] | None = None
+) -> StudyResult:
     """Run the study on a built dataset at ``data``. ``progress(label, total)`` may return a bar."""
     t_start = time.perf_counter()
     data = str(Path(data))
@@ -119,11 +130,20 @@ def run_study(data: str | Path, config: StudyConfig,
         res.labels[k] = d.valid
         res.stable[k] = d.stable
 
-    def record(pair: Pair, scenario: str | None, method: str, features: str, scores: np.ndarray | None,
-               **extra) -> None:
-        rec = {"pair": pair.key, "object": pair.object, "area": pair.area, "scenario": scenario,
-               "method": method, "features": features, "available": scores is not None,
-               "candidates": int(len(test[pair.key].valid)), "valid": int(test[pair.key].valid.sum())}
+    def record(
+        pair: Pair, scenario: str | None, method: str, features: str, scores: np.ndarray | None, **extra
+    ) -> None:
+        rec = {
+            "pair": pair.key,
+            "object": pair.object,
+            "area": pair.area,
+            "scenario": scenario,
+            "method": method,
+            "features": features,
+            "available": scores is not None,
+            "candidates": int(len(test[pair.key].valid)),
+            "valid": int(test[pair.key].valid.sum()),
+        }
         if scores is not None and not test[pair.key].valid.any():
             rec["available"], rec["reason"] = False, "no valid placement in the test split: R0 is undefined"
         elif scores is not None:
@@ -136,12 +156,16 @@ def run_study(data: str | Path, config: StudyConfig,
 
     # baselines: no training data
     t0 = time.perf_counter()
-    for method in (m for m in ("chance", "flat-upright", "lowest-point") if m in cfg.methods and not cfg.selection_only):
+    for method in (
+        m for m in ("chance", "flat-upright", "lowest-point") if m in cfg.methods and not cfg.selection_only
+    ):
         b = get_baseline(method)
         for p in pairs:
             cands = test[p.key].candidates
             if b.random:
-                sc = np.stack([b.scores(cands, _seed(cfg.seed, method, p.key, str(d))) for d in range(cfg.random_draws)])
+                sc = np.stack(
+                    [b.scores(cands, _seed(cfg.seed, method, p.key, str(d))) for d in range(cfg.random_draws)]
+                )
             else:
                 sc = b.scores(cands, 0)
             record(p, None, method, "all", sc, draws=cfg.random_draws if b.random else 1)
@@ -156,11 +180,19 @@ def run_study(data: str | Path, config: StudyConfig,
             jobs.append(IndependentJob(data, q, cfg.pool, cfg.grid_C, groups, cfg.tol, cfg.max_iter, splits))
     neno = {p.key: training_pairs("NENO", p, cfg.pool) for p in pairs}
     if "joint" in cfg.methods:
-        jobs += [MultiTaskJob(data, "joint", "NENO", p, neno[p.key], (C,), cfg.tol, cfg.max_iter, splits)
-                 for p in pairs for C in cfg.grid_C if neno[p.key]]
+        jobs += [
+            MultiTaskJob(data, "joint", "NENO", p, neno[p.key], (C,), cfg.tol, cfg.max_iter, splits)
+            for p in pairs
+            for C in cfg.grid_C
+            if neno[p.key]
+        ]
     if "shared" in cfg.methods:
-        jobs += [MultiTaskJob(data, "shared", "NENO", p, neno[p.key], tuple(g), cfg.tol, cfg.max_iter, splits)
-                 for p in pairs for g in cfg.grid_shared if neno[p.key]]
+        jobs += [
+            MultiTaskJob(data, "shared", "NENO", p, neno[p.key], tuple(g), cfg.tol, cfg.max_iter, splits)
+            for p in pairs
+            for g in cfg.grid_shared
+            if neno[p.key]
+        ]
     t0 = time.perf_counter()
     out = _run_jobs(jobs, workers, progress, "training (grid)")
     res.timings["training_grid_s"] = time.perf_counter() - t0
@@ -178,11 +210,14 @@ def run_study(data: str | Path, config: StudyConfig,
             if not neno[t.key] or not train_valid[t.key].any():
                 return None
             return _metrics(out[(method, "NENO", t.key, tuple(g))]["scores"]["train"], train_valid[t.key])
+
         return f
 
-    grids = {"independent": (list(cfg.grid_C), train_metric_indep),
-             "joint": ([(C,) for C in cfg.grid_C], train_metric_multi("joint")),
-             "shared": ([tuple(g) for g in cfg.grid_shared], train_metric_multi("shared"))}
+    grids = {
+        "independent": (list(cfg.grid_C), train_metric_indep),
+        "joint": ([(C,) for C in cfg.grid_C], train_metric_multi("joint")),
+        "shared": ([tuple(g) for g in cfg.grid_shared], train_metric_multi("shared")),
+    }
     chosen = {}
     for m in (m for m in grids if m in cfg.methods):
         chosen[m], res.selection[m] = _select(m, grids[m][0], grids[m][1], pairs)
@@ -196,30 +231,61 @@ def run_study(data: str | Path, config: StudyConfig,
             for t in pairs:
                 voters = training_pairs(s, t, cfg.pool)
                 sc = indep_scores(C_ind, "all", voters, t, "test") if voters else None
-                record(t, s, "independent", "all", sc, train_pairs=[q.key for q in voters], hyper={"C": C_ind},
-                       voting=bool(voters) and t not in voters)
+                record(
+                    t,
+                    s,
+                    "independent",
+                    "all",
+                    sc,
+                    train_pairs=[q.key for q in voters],
+                    hyper={"C": C_ind},
+                    voting=bool(voters) and t not in voters,
+                )
         if cfg.table2 and "SESO" in cfg.scenarios:
             for group in (g for g in FEATURE_GROUPS if g != "all"):
                 for t in pairs:
-                    record(t, "SESO", "independent", group, indep_scores(C_ind, group, (t,), t, "test"),
-                           train_pairs=[t.key], hyper={"C": C_ind})
-        res.timings["independent_cpu_s"] = float(sum(v[(C_ind, "all")]["solver"]["time_s"]
-                                                     for k, v in out.items() if k[0] == "independent"))
+                    record(
+                        t,
+                        "SESO",
+                        "independent",
+                        group,
+                        indep_scores(C_ind, group, (t,), t, "test"),
+                        train_pairs=[t.key],
+                        hyper={"C": C_ind},
+                    )
+        res.timings["independent_cpu_s"] = float(
+            sum(v[(C_ind, "all")]["solver"]["time_s"] for k, v in out.items() if k[0] == "independent")
+        )
     if "joint" in cfg.methods:
         (C_j,) = chosen["joint"]
         for t in pairs:
             r = out.get(("joint", "NENO", t.key, (C_j,)))
-            record(t, "NENO", "joint", "all", r["scores"]["test"] if r else None,
-                   train_pairs=[q.key for q in neno[t.key]], hyper={"C": C_j}, solver=r["solver"] if r else None)
-        res.timings["joint_neno_cpu_s"] = float(sum(out[("joint", "NENO", t.key, (C_j,))]["solver"]["time_s"]
-                                                    for t in pairs if neno[t.key]))
+            record(
+                t,
+                "NENO",
+                "joint",
+                "all",
+                r["scores"]["test"] if r else None,
+                train_pairs=[q.key for q in neno[t.key]],
+                hyper={"C": C_j},
+                solver=r["solver"] if r else None,
+            )
+        res.timings["joint_neno_cpu_s"] = float(
+            sum(out[("joint", "NENO", t.key, (C_j,))]["solver"]["time_s"] for t in pairs if neno[t.key])
+        )
     if "shared" in cfg.methods:
         g_s = chosen["shared"]
-        res.timings["shared_neno_cpu_s"] = float(sum(out[("shared", "NENO", t.key, g_s)]["solver"]["time_s"]
-                                                     for t in pairs if neno[t.key]))
+        res.timings["shared_neno_cpu_s"] = float(
+            sum(out[("shared", "NENO", t.key, g_s)]["solver"]["time_s"] for t in pairs if neno[t.key])
+        )
         # phase 2: the other scenarios at the chosen hyper-parameters
-        jobs2 = [MultiTaskJob(data, "shared", s, t, training_pairs(s, t, cfg.pool), g_s, cfg.tol, cfg.max_iter)
-                 for s in cfg.scenarios if s != "NENO" for t in pairs if training_pairs(s, t, cfg.pool)]
+        jobs2 = [
+            MultiTaskJob(data, "shared", s, t, training_pairs(s, t, cfg.pool), g_s, cfg.tol, cfg.max_iter)
+            for s in cfg.scenarios
+            if s != "NENO"
+            for t in pairs
+            if training_pairs(s, t, cfg.pool)
+        ]
         t0 = time.perf_counter()
         out |= _run_jobs(jobs2, workers, progress, "training (shared, other scenarios)")
         res.timings["training_other_s"] = time.perf_counter() - t0
@@ -228,7 +294,16 @@ def run_study(data: str | Path, config: StudyConfig,
             for t in pairs:
                 voters = training_pairs(s, t, cfg.pool)
                 r = out.get(("shared", s, t.key, g_s)) if voters else None
-                record(t, s, "shared", "all", r["scores"]["test"] if r else None, train_pairs=[q.key for q in voters],
-                       hyper=hyper, solver=r["solver"] if r else None, voting=bool(voters) and t not in voters)
+                record(
+                    t,
+                    s,
+                    "shared",
+                    "all",
+                    r["scores"]["test"] if r else None,
+                    train_pairs=[q.key for q in voters],
+                    hyper=hyper,
+                    solver=r["solver"] if r else None,
+                    voting=bool(voters) and t not in voters,
+                )
     res.timings["total_s"] = time.perf_counter() - t_start
     return res

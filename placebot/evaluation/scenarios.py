@@ -30,8 +30,7 @@ def training_pairs(scenario: str, test: Pair, pool: Sequence[Pair] = STUDY_PAIRS
         raise EvaluationError(f"unknown scenario {scenario!r}; valid: {choices(SCENARIOS)}")
     same_o = {"SESO": True, "SENO": False, "NESO": True, "NENO": False}[scenario]
     same_e = {"SESO": True, "SENO": True, "NESO": False, "NENO": False}[scenario]
-    return tuple(p for p in pool
-                 if (p.object == test.object) == same_o and (p.area == test.area) == same_e)
+    return tuple(p for p in pool if (p.object == test.object) == same_o and (p.area == test.area) == same_e)
 
 
 def parse_scenarios(text: str | None) -> tuple[str, ...]:

@@ -29,19 +29,42 @@ def load_split(data: str | Path, pair: Pair, split: str) -> SplitData:
     """Read ``OBJECT__AREA__SPLIT.npz``; a clear error when it is missing or unreadable."""
     path = Path(data) / Job(pair, split).filename
     if not path.is_file():
-        raise DatasetError(f"no pair file {str(path)!r}; build it with "
-                           f"'placebot dataset build --out {data} --pairs {pair.key}'")
+        raise DatasetError(
+            f"no pair file {str(path)!r}; build it with 'placebot dataset build --out {data} --pairs {pair.key}'"
+        )
     try:
         with np.load(path, allow_pickle=False) as z:
-            missing = [k for k in ("features", "valid", "stable", "poses", "orientation_index",
-                                   "object_points", "area_points", "digest") if k not in z.files]
+            missing = [
+                k
+                for k in (
+                    "features",
+                    "valid",
+                    "stable",
+                    "poses",
+                    "orientation_index",
+                    "object_points",
+                    "area_points",
+                    "digest",
+                )
+                if k not in z.files
+            ]
             if missing:
-                raise DatasetError(f"{str(path)!r} lacks {', '.join(missing)} (built by an older placebot?); rebuild it")
-            cands = CandidateSet(poses=z["poses"], orientation_index=z["orientation_index"],
-                                 object_points=z["object_points"].astype(np.float64),
-                                 area_points=z["area_points"].astype(np.float64))
-            return SplitData(features=z["features"], valid=z["valid"].astype(bool), stable=z["stable"].astype(bool),
-                             digest=str(z["digest"]), candidates=cands)
+                raise DatasetError(
+                    f"{str(path)!r} lacks {', '.join(missing)} (built by an older placebot?); rebuild it"
+                )
+            cands = CandidateSet(
+                poses=z["poses"],
+                orientation_index=z["orientation_index"],
+                object_points=z["object_points"].astype(np.float64),
+                area_points=z["area_points"].astype(np.float64),
+            )
+            return SplitData(
+                features=z["features"],
+                valid=z["valid"].astype(bool),
+                stable=z["stable"].astype(bool),
+                digest=str(z["digest"]),
+                candidates=cands,
+            )
     except (OSError, ValueError, KeyError, EOFError) as exc:
         raise DatasetError(f"{str(path)!r} is not a readable pair file: {exc}") from exc
 

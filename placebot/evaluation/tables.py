@@ -8,9 +8,18 @@ from collections.abc import Iterable
 import numpy as np
 
 COLUMNS: tuple[tuple[str, str | None], ...] = (
-    ("chance", None), ("flat-upright", None), ("lowest-point", None),
-    ("independent", "SESO"), ("independent", "SENO"), ("independent", "NESO"), ("independent", "NENO"),
-    ("shared", "NENO"), ("shared", "SESO"), ("shared", "SENO"), ("shared", "NESO"), ("joint", "NENO"),
+    ("chance", None),
+    ("flat-upright", None),
+    ("lowest-point", None),
+    ("independent", "SESO"),
+    ("independent", "SENO"),
+    ("independent", "NESO"),
+    ("independent", "NENO"),
+    ("shared", "NENO"),
+    ("shared", "SESO"),
+    ("shared", "SENO"),
+    ("shared", "NESO"),
+    ("joint", "NENO"),
 )
 """Table IV's columns (the paper's eight, then ours: shared sparsity in the other scenarios, joint)."""
 
@@ -42,6 +51,7 @@ def grouped(records: list[dict], method: str, scenario: str | None, by: str, fea
 
 def orderings(records: list[dict]) -> list[tuple[str, bool | None]]:
     """The paper's expectations, each True/False on these records (None: not measured)."""
+
     def avg(m, s, f="all"):
         return mean_of(select(records, m, s, f))
 
@@ -56,8 +66,12 @@ def orderings(records: list[dict]) -> list[tuple[str, bool | None]]:
     heur = [avg(m, None) for m in ("chance", "flat-upright", "lowest-point")]
     learned = [avg("independent", s) for s in ("SESO", "SENO", "NESO", "NENO")] + [avg("shared", "NENO")]
     if all(h[2] for h in heur) and all(x[2] for x in learned):
-        checks.append(("every learned column beats every heuristic in mean Pre@5",
-                       bool(min(x[1] for x in learned) > max(h[1] for h in heur))))
+        checks.append(
+            (
+                "every learned column beats every heuristic in mean Pre@5",
+                bool(min(x[1] for x in learned) > max(h[1] for h in heur)),
+            )
+        )
     else:
         checks.append(("every learned column beats every heuristic in mean Pre@5", None))
     cmp("independent: SESO >= SENO (Pre@5)", avg("independent", "SESO"), avg("independent", "SENO"))

@@ -67,8 +67,11 @@ def group_stats(trials: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     ranks = [r for r in (trial_rank(t) for t in trials) if r is not None]
     firsts = [f for f in (first_placement(t) for t in trials) if f is not None]
     return {
-        "trials": len(trials), "placed": len(firsts), "failed": len(trials) - len(r0s),
-        "r0": _mean(r0s), "rank": _mean(ranks),
+        "trials": len(trials),
+        "placed": len(firsts),
+        "failed": len(trials) - len(r0s),
+        "r0": _mean(r0s),
+        "rank": _mean(ranks),
         "p_stability": _mean([100.0 * (f.get("stable") is True) for f in firsts]),
         "p_preference": _mean([100.0 * attempt_succeeded(f) for f in firsts]),
     }

@@ -40,8 +40,9 @@ def train_neno_model(data: Path, pair: Pair, out_dir: Path) -> Path:
 
     train = training_pairs("NENO", pair)
     if not train:
-        raise ExperimentError(f"{pair.key} has no NENO training pairs (no study pair shares neither its object nor "
-                              f"its area)")
+        raise ExperimentError(
+            f"{pair.key} has no NENO training pairs (no study pair shares neither its object nor its area)"
+        )
     tasks, digest = load_tasks(data, train, "train")
     model = train_model(tasks, "shared", FEATURE_VERSION, digest, tol=NENO_TOL, **NENO_HYPER)
     path = model.save(out_dir / f"neno__{pair.stem}.npz")

@@ -50,13 +50,23 @@ class Perturbation:
     initial_joints_deg: np.ndarray
 
     def to_json(self) -> dict[str, Any]:
-        return {"seed": list(self.seed), "dx_m": self.dx_m, "dy_m": self.dy_m, "dyaw_deg": self.dyaw_deg,
-                "djoints_deg": self.djoints_deg.tolist(), "T_base_area": self.T_base_area.tolist(),
-                "initial_joints_deg": self.initial_joints_deg.tolist()}
+        return {
+            "seed": list(self.seed),
+            "dx_m": self.dx_m,
+            "dy_m": self.dy_m,
+            "dyaw_deg": self.dyaw_deg,
+            "djoints_deg": self.djoints_deg.tolist(),
+            "T_base_area": self.T_base_area.tolist(),
+            "initial_joints_deg": self.initial_joints_deg.tolist(),
+        }
 
 
-def perturb(seed: Sequence[int], T_base_area: np.ndarray, ready_joints_deg: Sequence[float],
-            bounds: PerturbationBounds = PerturbationBounds()) -> Perturbation:
+def perturb(
+    seed: Sequence[int],
+    T_base_area: np.ndarray,
+    ready_joints_deg: Sequence[float],
+    bounds: PerturbationBounds = PerturbationBounds(),
+) -> Perturbation:
     """The perturbed scene of the trial seeded by ``seed`` (non-negative integers, e.g.
     ``(run seed, pair index, trial)``) around the nominal area pose ``T_base_area`` (4,4) and
     the ready joints ``ready_joints_deg`` (6,) [deg]:
@@ -73,5 +83,12 @@ def perturb(seed: Sequence[int], T_base_area: np.ndarray, ready_joints_deg: Sequ
     dyaw = rng.uniform(-bounds.area_yaw_deg, bounds.area_yaw_deg)
     dq = rng.uniform(-bounds.joint_deg, bounds.joint_deg, size=6)
     T_new = make_pose(t=np.array([dx, dy, 0.0])) @ T @ make_pose(rot_z(math.radians(dyaw)))
-    return Perturbation(seed=tuple(int(s) for s in seed_t), dx_m=float(dx), dy_m=float(dy), dyaw_deg=float(dyaw),
-                        djoints_deg=dq, T_base_area=T_new, initial_joints_deg=q0 + dq)
+    return Perturbation(
+        seed=tuple(int(s) for s in seed_t),
+        dx_m=float(dx),
+        dy_m=float(dy),
+        dyaw_deg=float(dyaw),
+        djoints_deg=dq,
+        T_base_area=T_new,
+        initial_joints_deg=q0 + dq,
+    )

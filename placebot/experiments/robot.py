@@ -130,21 +130,24 @@ class RobotExperimentConfig:
         if len(set(self.pairs)) != len(self.pairs):
             raise ExperimentError(f"RobotExperimentConfig.pairs has repeated pairs: {list(self.pairs)!r}")
         if not isinstance(self.models, tuple) or not self.models or any(m not in MODEL_KINDS for m in self.models):
-            raise ExperimentError(f"RobotExperimentConfig.models must be one or more of {choices(MODEL_KINDS)}, "
-                                  f"got {self.models!r}")
+            raise ExperimentError(
+                f"RobotExperimentConfig.models must be one or more of {choices(MODEL_KINDS)}, got {self.models!r}"
+            )
         if len(set(self.models)) != len(self.models):
             raise ExperimentError(f"RobotExperimentConfig.models has repeated kinds: {list(self.models)!r}")
         if self.grasps not in GRASP_MODES:
-            raise ExperimentError(f"RobotExperimentConfig.grasps {self.grasps!r} is unknown; valid: "
-                                  f"{choices(GRASP_MODES)}")
+            raise ExperimentError(
+                f"RobotExperimentConfig.grasps {self.grasps!r} is unknown; valid: {choices(GRASP_MODES)}"
+            )
         check_int(self, "trials", 1, ExperimentError, maximum=1000)
         check_int(self, "seed", 0, ExperimentError, maximum=2**32 - 1)
         check_int(self, "top_k", 1, ExperimentError, maximum=20)
         check_int(self, "max_attempts", 1, ExperimentError, maximum=20)
         check_int(self, "pages", 1, ExperimentError, maximum=20)
         check_nonnegative(self, "realtime_factor", error=ExperimentError)
-        check_positive(self, "request_timeout_s", "settle_timeout_s", error=ExperimentError,
-                       what="a positive number of seconds")
+        check_positive(
+            self, "request_timeout_s", "settle_timeout_s", error=ExperimentError, what="a positive number of seconds"
+        )
 
 
 def _toml_value(v: Any) -> str:
@@ -154,19 +157,23 @@ def _toml_value(v: Any) -> str:
 def daemon_toml(port: int, prefix: str, model: Path, preload: list[str], top_k: int, realtime_factor: float) -> str:
     """The daemon's configuration: loopback Zenoh, the Zenoh arm, ``model``, nominal areas."""
     margin_s = 5.0 if realtime_factor == 0 or realtime_factor >= 1 else 5.0 / realtime_factor
-    return (f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n'
-            f'[arm]\ndriver = "zenoh"\ntrajectory_margin_s = {margin_s}\n'
-            f'[ranking]\nmodel = {_toml_value(str(model))}\npreload = {_toml_value(preload)}\n'
-            f'default_top_k = {top_k}\nmax_top_k = {max(top_k, 20)}\n'
-            f'[planning]\nmax_attempts = 10\n')
+    return (
+        f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n'
+        f'[arm]\ndriver = "zenoh"\ntrajectory_margin_s = {margin_s}\n'
+        f"[ranking]\nmodel = {_toml_value(str(model))}\npreload = {_toml_value(preload)}\n"
+        f"default_top_k = {top_k}\nmax_top_k = {max(top_k, 20)}\n"
+        f"[planning]\nmax_attempts = 10\n"
+    )
 
 
 def cell_toml(prefix: str, pair: Pair, pert: Perturbation, realtime_factor: float) -> str:
     """The cell's configuration for one trial: the perturbed area pose and initial joints."""
-    return (f'[zenoh]\nprefix = "{prefix}"\n'
-            f'[areas.{pair.area}]\nshape = "{pair.area}"\nT_base_area = {_toml_value(pert.T_base_area.tolist())}\n'
-            f'[sim]\nrealtime_factor = {realtime_factor}\nobject = "{pair.object}"\narea = "{pair.area}"\n'
-            f'initial_joints_deg = {_toml_value(pert.initial_joints_deg.tolist())}\n')
+    return (
+        f'[zenoh]\nprefix = "{prefix}"\n'
+        f'[areas.{pair.area}]\nshape = "{pair.area}"\nT_base_area = {_toml_value(pert.T_base_area.tolist())}\n'
+        f'[sim]\nrealtime_factor = {realtime_factor}\nobject = "{pair.object}"\narea = "{pair.area}"\n'
+        f"initial_joints_deg = {_toml_value(pert.initial_joints_deg.tolist())}\n"
+    )
 
 
 def reply_summary(reply: dict) -> dict[str, Any]:
@@ -175,13 +182,21 @@ def reply_summary(reply: dict) -> dict[str, Any]:
     if "error" in reply:
         return {"error": reply["error"], "timings_s": reply.get("timings_s")}
     ch = reply.get("chosen") or {}
-    verified = [c for c in reply.get("candidates", []) if (c.get("verify") or {}).get("stable")
-                and (c.get("verify") or {}).get("preferred")]
-    return {"outcome": reply.get("outcome"), "ranking": reply.get("ranking"),
-            "chosen": {k: ch.get(k) for k in ("rank", "candidate", "score", "verify", "T_area_object", "T_base_object")},
-            "top_k": len(reply.get("candidates", [])), "verified_in_top_k": len(verified),
-            "plan_attempts": (reply.get("execution") or {}).get("plan_attempts"),
-            "grasp": (reply.get("execution") or reply.get("plan") or {}).get("grasp"), "timings_s": reply.get("timings_s")}
+    verified = [
+        c
+        for c in reply.get("candidates", [])
+        if (c.get("verify") or {}).get("stable") and (c.get("verify") or {}).get("preferred")
+    ]
+    return {
+        "outcome": reply.get("outcome"),
+        "ranking": reply.get("ranking"),
+        "chosen": {k: ch.get(k) for k in ("rank", "candidate", "score", "verify", "T_area_object", "T_base_object")},
+        "top_k": len(reply.get("candidates", [])),
+        "verified_in_top_k": len(verified),
+        "plan_attempts": (reply.get("execution") or {}).get("plan_attempts"),
+        "grasp": (reply.get("execution") or reply.get("plan") or {}).get("grasp"),
+        "timings_s": reply.get("timings_s"),
+    }
 
 
 def attempt_record(number: int, reply: dict, truth: dict, plan_reply: dict | None = None) -> dict[str, Any]:
@@ -192,13 +207,20 @@ def attempt_record(number: int, reply: dict, truth: dict, plan_reply: dict | Non
     outcome = truth.get("outcome", {}) if placed else {}
     settled = outcome.get("state") == "settled"
     ch = reply.get("chosen") or {}
-    rec = {"attempt": number, "placed": placed, "settled": settled,
-           "stable": outcome.get("stable") if settled else None,
-           "preferred": outcome.get("preferred") if settled else None,
-           "moved_m": outcome.get("moved_m"), "turned_deg": outcome.get("turned_deg"),
-           "rank": ch.get("rank") if placed else None, "candidate": ch.get("candidate") if placed else None,
-           "grasp": (reply.get("execution") or {}).get("grasp") if placed else None,
-           "reply": reply_summary(reply), "ground_truth": truth}
+    rec = {
+        "attempt": number,
+        "placed": placed,
+        "settled": settled,
+        "stable": outcome.get("stable") if settled else None,
+        "preferred": outcome.get("preferred") if settled else None,
+        "moved_m": outcome.get("moved_m"),
+        "turned_deg": outcome.get("turned_deg"),
+        "rank": ch.get("rank") if placed else None,
+        "candidate": ch.get("candidate") if placed else None,
+        "grasp": (reply.get("execution") or {}).get("grasp") if placed else None,
+        "reply": reply_summary(reply),
+        "ground_truth": truth,
+    }
     if plan_reply is not None:
         rec["plan_reply"] = reply_summary(plan_reply)
     rec["success"] = attempt_succeeded(rec)
@@ -216,12 +238,18 @@ class _Daemon:
         self.prefix = f"placebot-exp-{os.getpid()}-{tag}"
         path = out / "configs" / f"daemon_{tag}.toml"
         write_text_atomic(path, daemon_toml(self.port, self.prefix, model, preload, cfg.top_k, cfg.realtime_factor))
-        self.proc = PlacebotProcess(f"the daemon ({tag})", ["serve", "--config", str(path)],
-                                    out / "logs" / f"daemon_{tag}.log")
+        self.proc = PlacebotProcess(
+            f"the daemon ({tag})", ["serve", "--config", str(path)], out / "logs" / f"daemon_{tag}.log"
+        )
         self.session = None
         try:
-            self.session = open_session(ZenohSettings(listen=(f"tcp/127.0.0.1:{self.client_port}",),
-                                                      connect=(f"tcp/127.0.0.1:{self.port}",), prefix=self.prefix))
+            self.session = open_session(
+                ZenohSettings(
+                    listen=(f"tcp/127.0.0.1:{self.client_port}",),
+                    connect=(f"tcp/127.0.0.1:{self.port}",),
+                    prefix=self.prefix,
+                )
+            )
             wait_token(self.session, f"{self.prefix}/daemon/alive", self.proc, 180.0)
         except BaseException:
             self.close(check=False)
@@ -237,21 +265,46 @@ class _Daemon:
             self.proc.stop()
 
 
-def _run_attempt(d: _Daemon, out: Path, cfg: RobotExperimentConfig, pair: Pair, pert: Perturbation, model: str,
-                 trial: int, number: int, exclude: list[int], picture: Path | None) -> dict[str, Any]:
+def _run_attempt(
+    d: _Daemon,
+    out: Path,
+    cfg: RobotExperimentConfig,
+    pair: Pair,
+    pert: Perturbation,
+    model: str,
+    trial: int,
+    number: int,
+    exclude: list[int],
+    picture: Path | None,
+) -> dict[str, Any]:
     tag = f"{model}__{pair.stem}__t{trial}"
     cell_cfg = out / "configs" / f"cell_{tag}.toml"
     write_text_atomic(cell_cfg, cell_toml(d.prefix, pair, pert, cfg.realtime_factor))
-    args = ["sim", "--config", str(cell_cfg), "--connect", f"tcp/127.0.0.1:{d.port}",
-            "--connect", f"tcp/127.0.0.1:{d.client_port}"]
+    args = [
+        "sim",
+        "--config",
+        str(cell_cfg),
+        "--connect",
+        f"tcp/127.0.0.1:{d.port}",
+        "--connect",
+        f"tcp/127.0.0.1:{d.client_port}",
+    ]
     if picture is not None:
         args += ["--final-picture", str(picture)]
-    sim = PlacebotProcess(f"the simulated cell ({tag}, attempt {number})", args, out / "logs" / f"cell_{tag}_a{number}.log")
+    sim = PlacebotProcess(
+        f"the simulated cell ({tag}, attempt {number})", args, out / "logs" / f"cell_{tag}_a{number}.log"
+    )
     try:
         wait_token(d.session, f"{d.prefix}/arm/alive", sim, 60.0)
         time.sleep(0.5)  # the daemon sees the node's token and its first joint states
-        req: dict[str, Any] = {"request_id": f"{tag}-a{number}", "object": pair.object, "area": pair.area,
-                               "top_k": cfg.top_k, "execute": True, "T_base_area": pert.T_base_area.tolist()}
+        req: dict[str, Any] = {
+            "request_id": f"{tag}-a{number}",
+            "object": pair.object,
+            "area": pair.area,
+            "top_k": cfg.top_k,
+            "execute": True,
+            "T_base_area": pert.T_base_area.tolist(),
+        }
         if exclude:
             req[EXCLUDE_FIELD] = list(exclude)
         skipped: list[int] = []  # candidates of the pages that had no verified placement
@@ -266,9 +319,13 @@ def _run_attempt(d: _Daemon, out: Path, cfg: RobotExperimentConfig, pair: Pair, 
             if reply.get("error", {}).get("code") != "no_placement" or page == cfg.pages:
                 break
             # none of this page's top_k verified: the next top_k, as an operator told "ask for more" would
-            listed = ask_place(d.session, d.prefix, req | {"request_id": f"{tag}-a{number}-page{page}", "verify": False,
-                                                           "execute": False, "plan": False},
-                               cfg.request_timeout_s, d.proc)
+            listed = ask_place(
+                d.session,
+                d.prefix,
+                req | {"request_id": f"{tag}-a{number}-page{page}", "verify": False, "execute": False, "plan": False},
+                cfg.request_timeout_s,
+                d.proc,
+            )
             skipped += [c["candidate"] for c in listed.get("candidates", [])]
         truth = ground_truth(d.session, d.prefix, cfg.settle_timeout_s) if "error" not in reply else {}
     except BaseException:
@@ -308,8 +365,15 @@ def _run_trial(d: _Daemon, out: Path, cfg: RobotExperimentConfig, pair: Pair, mo
         if not a["placed"]:
             ended = f"error: {a['reply'].get('error', {}).get('code')}"
             break
-    return {"model": model, "pair": pair.key, "trial": trial, "seed": list(seed), "perturbation": pert.to_json(),
-            "attempts": attempts, "ended": ended}
+    return {
+        "model": model,
+        "pair": pair.key,
+        "trial": trial,
+        "seed": list(seed),
+        "perturbation": pert.to_json(),
+        "attempts": attempts,
+        "ended": ended,
+    }
 
 
 def _trial_line(t: dict, done: int, total: int, wall_s: float) -> str:
@@ -320,22 +384,32 @@ def _trial_line(t: dict, done: int, total: int, wall_s: float) -> str:
         after = f" after {pages} pages of candidates" if pages > 1 else ""
         what = f"not placed{after} ({err.get('code')}: {err.get('message', '')[:120]})"
     else:
-        what = (f"rank {a['rank']}: {'stable' if a['stable'] else 'NOT stable'}, "
-                f"{'preferred' if a['preferred'] else 'not preferred'} (moved {100 * (a['moved_m'] or 0):.1f} cm, "
-                f"turned {a['turned_deg'] or 0:.0f} deg)")
-    return (f"[{done}/{total}] {t['model']} {t['pair']} trial {t['trial']}: {len(t['attempts'])} attempt(s), {what}; "
-            f"{t['ended']} ({wall_s:.1f} s)")
+        what = (
+            f"rank {a['rank']}: {'stable' if a['stable'] else 'NOT stable'}, "
+            f"{'preferred' if a['preferred'] else 'not preferred'} (moved {100 * (a['moved_m'] or 0):.1f} cm, "
+            f"turned {a['turned_deg'] or 0:.0f} deg)"
+        )
+    return (
+        f"[{done}/{total}] {t['model']} {t['pair']} trial {t['trial']}: {len(t['attempts'])} attempt(s), {what}; "
+        f"{t['ended']} ({wall_s:.1f} s)"
+    )
 
 
-def run_robot_experiment(cfg: RobotExperimentConfig, out: str | Path, data: str | Path | None = None,
-                         progress: Callable[[str], None] = lambda line: None) -> dict[str, Any]:
+def run_robot_experiment(
+    cfg: RobotExperimentConfig,
+    out: str | Path,
+    data: str | Path | None = None,
+    progress: Callable[[str], None] = lambda line: None,
+) -> dict[str, Any]:
     """Run the protocol of the module doc; write OUT/robot.json and OUT/robot.md; return the
     robot.json document. ``progress`` gets a line per trial (and per model trained)."""
     out = check_writable_dir(out)
     if "neno" in cfg.models:
         if data is None:
-            raise ExperimentError("the NENO models are trained at run time from a built dataset: give --data DIR "
-                                  "(from 'placebot dataset build'), or --models seso")
+            raise ExperimentError(
+                "the NENO models are trained at run time from a built dataset: give --data DIR "
+                "(from 'placebot dataset build'), or --models seso"
+            )
         if not Path(data).is_dir():
             raise ExperimentError(f"dataset folder {str(data)!r} does not exist")
     for sub in ("configs", "logs", "pictures", "models"):
@@ -370,14 +444,25 @@ def run_robot_experiment(cfg: RobotExperimentConfig, out: str | Path, data: str 
             raise
         d.close()
     summary = summarize(trials)
-    doc = {"config": asdict(cfg) | {"data": None if data is None else str(data)},
-           "protocol": {"neno_hyper": NENO_HYPER, "neno_tol": NENO_TOL, "retries_supported": retries_supported(),
-                        "exclude_field": EXCLUDE_FIELD, "seed_of_trial": "(seed, index among the 27 study pairs, trial)"},
-           "wall_s": time.perf_counter() - t_start, "trials": trials, "summary": summary}
+    doc = {
+        "config": asdict(cfg) | {"data": None if data is None else str(data)},
+        "protocol": {
+            "neno_hyper": NENO_HYPER,
+            "neno_tol": NENO_TOL,
+            "retries_supported": retries_supported(),
+            "exclude_field": EXCLUDE_FIELD,
+            "seed_of_trial": "(seed, index among the 27 study pairs, trial)",
+        },
+        "wall_s": time.perf_counter() - t_start,
+        "trials": trials,
+        "summary": summary,
+    }
     write_json_atomic(out / "robot.json", doc)
-    header = (f"# Robot experiments (Table V) on the simulated cell\n\n{len(trials)} trials, "
-              f"{cfg.trials} per pair and model, seed {cfg.seed}, realtime factor {cfg.realtime_factor:g}, "
-              f"top_k {cfg.top_k}; {doc['wall_s']:.0f} s. R0: attempts to the first success; rank placed: the "
-              f"model rank of that placement; P_s, P_p [%] over the first placements.\n")
+    header = (
+        f"# Robot experiments (Table V) on the simulated cell\n\n{len(trials)} trials, "
+        f"{cfg.trials} per pair and model, seed {cfg.seed}, realtime factor {cfg.realtime_factor:g}, "
+        f"top_k {cfg.top_k}; {doc['wall_s']:.0f} s. R0: attempts to the first success; rank placed: the "
+        f"model rank of that placement; P_s, P_p [%] over the first placements.\n"
+    )
     write_text_atomic(out / "robot.md", table_markdown(summary, list(cfg.models), list(cfg.pairs), header))
     return doc

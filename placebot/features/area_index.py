@@ -37,6 +37,11 @@ class AreaIndex:
         """For area points (P,3) [m] and the horizontal grid ``cell_m`` [m] of the contacts."""
         pts = np.array(area_points, dtype=np.float64)
         below = BelowIndex.build(pts, cell_m)
-        return AreaIndex(pts, below, BelowTable.build(below), RangeMax2D.build(below.cell_top(), below.z_min),
-                         PointTree.build(pts, CAGE_LEAF, sort_forms=False),
-                         PointTree.build(pts, SIGNATURE_LEAF, sort_forms=False))
+        return AreaIndex(
+            pts,
+            below,
+            BelowTable.build(below),
+            RangeMax2D.build(below.cell_top(), below.z_min),
+            PointTree.build(pts, CAGE_LEAF, sort_forms=False),
+            PointTree.build(pts, SIGNATURE_LEAF, sort_forms=False),
+        )

@@ -41,8 +41,18 @@ def _range_min(best: np.ndarray, base: int, stride: int, a: int, b: int) -> floa
 
 
 @numba.njit(cache=True)
-def _caging(node_lo: np.ndarray, node_hi: np.ndarray, ranges: np.ndarray, first_leaf: int, xyz: np.ndarray,
-            lo: np.ndarray, hi: np.ndarray, outer: float, centre: float, empty: float) -> np.ndarray:
+def _caging(
+    node_lo: np.ndarray,
+    node_hi: np.ndarray,
+    ranges: np.ndarray,
+    first_leaf: int,
+    xyz: np.ndarray,
+    lo: np.ndarray,
+    hi: np.ndarray,
+    outer: float,
+    centre: float,
+    empty: float,
+) -> np.ndarray:
     n = len(lo)
     out = np.empty((n, 21))
     top = np.empty(9)
@@ -122,5 +132,15 @@ def caging_features(
     (highest area point in column (j,k), relative to the box centre, j-major), then for each
     layer i the side distances to the -x, +x, -y, +y zones [m]."""
     node_lo, node_hi, ranges = heap_arrays(tree)
-    return _caging(node_lo, node_hi, ranges, (1 << tree.depth) - 1, np.ascontiguousarray(tree.xyz),
-                   np.ascontiguousarray(lo), np.ascontiguousarray(hi), float(outer), float(centre), float(empty))
+    return _caging(
+        node_lo,
+        node_hi,
+        ranges,
+        (1 << tree.depth) - 1,
+        np.ascontiguousarray(tree.xyz),
+        np.ascontiguousarray(lo),
+        np.ascontiguousarray(hi),
+        float(outer),
+        float(centre),
+        float(empty),
+    )

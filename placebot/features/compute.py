@@ -103,7 +103,7 @@ def featurize(
     order = np.argsort(rotation_groups(T), kind="stable")  # blocks of few rotations
     obj_scale = float(np.abs(obj).max()) * np.sqrt(3.0)
     for s in range(0, len(T), CHUNK):
-        ids = order[s:s + CHUNK]
+        ids = order[s : s + CHUNK]
         Tc = T[ids]
         t = Tc[:, :3, 3]
         t_scale = float(np.abs(t).max())
@@ -111,8 +111,17 @@ def featurize(
         rot = rotated.rot
         lo, hi = rotated.lo[rot] + t, rotated.hi[rot] + t  # as the reference: the box of the placed points
         p = (lo + hi) / 2.0  # the placing point: the centre of the object's box at the placement
-        out[ids, 0:3] = contact_features(idx.table, idx.top, clusters.starts[clusters.depth], rotated.points,
-                                         rotated.cluster_lo, rotated.cluster_hi, rot, t, cfg.contact_k)
+        out[ids, 0:3] = contact_features(
+            idx.table,
+            idx.top,
+            clusters.starts[clusters.depth],
+            rotated.points,
+            rotated.cluster_lo,
+            rotated.cluster_hi,
+            rot,
+            t,
+            cfg.contact_k,
+        )
         out[ids, 3:24] = caging_features(idx.tree, lo, hi, cfg.cage_scale, cfg.cage_centre_scale, cfg.empty)
         out[ids, 24:120] = signature_features(rotated, t, p, idx.signature_tree, cfg.signature_radius_factor, cfg.empty)
     return out

@@ -29,10 +29,13 @@ class FeatureConfig:
         check_int(self, "object_points", 10, error=FeatureError)
         check_int(self, "area_points", 10, error=FeatureError)
         check_int(self, "contact_k", 1, error=FeatureError)
-        check_positive(self, "contact_cell_m", "cage_scale", "cage_centre_scale", "signature_radius_factor",
-                       error=FeatureError)
+        check_positive(
+            self, "contact_cell_m", "cage_scale", "cage_centre_scale", "signature_radius_factor", error=FeatureError
+        )
         if self.contact_k > self.object_points:
-            raise FeatureError(f"FeatureConfig.contact_k ({self.contact_k}) exceeds object_points ({self.object_points})")
+            raise FeatureError(
+                f"FeatureConfig.contact_k ({self.contact_k}) exceeds object_points ({self.object_points})"
+            )
         if not 1.0 <= self.cage_centre_scale < self.cage_scale:
             raise FeatureError(
                 f"FeatureConfig needs 1 <= cage_centre_scale ({self.cage_centre_scale}) < cage_scale ({self.cage_scale})"

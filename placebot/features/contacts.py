@@ -62,11 +62,32 @@ def _cells(x: float, y: float, ox: float, oy: float, cell_m: float) -> tuple[int
 
 
 @numba.njit(cache=True)
-def _contacts(q: np.ndarray, starts: np.ndarray, cluster_lo: np.ndarray, cluster_hi: np.ndarray,
-              z_order: np.ndarray, rot: np.ndarray, t: np.ndarray, k: int, ox: float, oy: float, cell_m: float,
-              nx: int, ny: int, z_min: float, span: float, bin_m: float, nbins: int, last: np.ndarray,
-              keys: np.ndarray, cells: np.ndarray, heights: np.ndarray, table: np.ndarray, block: int,
-              fill: float) -> np.ndarray:
+def _contacts(
+    q: np.ndarray,
+    starts: np.ndarray,
+    cluster_lo: np.ndarray,
+    cluster_hi: np.ndarray,
+    z_order: np.ndarray,
+    rot: np.ndarray,
+    t: np.ndarray,
+    k: int,
+    ox: float,
+    oy: float,
+    cell_m: float,
+    nx: int,
+    ny: int,
+    z_min: float,
+    span: float,
+    bin_m: float,
+    nbins: int,
+    last: np.ndarray,
+    keys: np.ndarray,
+    cells: np.ndarray,
+    heights: np.ndarray,
+    table: np.ndarray,
+    block: int,
+    fill: float,
+) -> np.ndarray:
     """(C,k) the k smallest vertical distances of each placement, sorted."""
     n, n_clusters = len(rot), len(starts) - 1
     out = np.empty((n, k))
@@ -145,8 +166,15 @@ def _contacts(q: np.ndarray, starts: np.ndarray, cluster_lo: np.ndarray, cluster
 
 
 def contact_features(
-    below: BelowTable, top: RangeMax2D, starts: np.ndarray, q: np.ndarray, cluster_lo: np.ndarray,
-    cluster_hi: np.ndarray, rot: np.ndarray, t: np.ndarray, k: int,
+    below: BelowTable,
+    top: RangeMax2D,
+    starts: np.ndarray,
+    q: np.ndarray,
+    cluster_lo: np.ndarray,
+    cluster_hi: np.ndarray,
+    rot: np.ndarray,
+    t: np.ndarray,
+    k: int,
 ) -> np.ndarray:
     """(C,3): min, max and variance [m, m, m^2] of the k smallest vertical distances from the
     object points down to the area, for C placements: rotation ``rot`` (C,) (an index into the
@@ -155,11 +183,29 @@ def contact_features(
     A point with no area below it measures its height above the area's lowest point."""
     bw = below.below
     kept = _contacts(
-        np.ascontiguousarray(q), np.ascontiguousarray(starts, dtype=np.int64), np.ascontiguousarray(cluster_lo),
-        np.ascontiguousarray(cluster_hi), np.argsort(cluster_lo[..., 2], axis=1, kind="stable"),
-        np.ascontiguousarray(rot, dtype=np.int64), np.ascontiguousarray(t),
-        int(k), float(bw.origin_xy[0]), float(bw.origin_xy[1]), float(bw.cell_m), int(bw.nx), int(bw.ny),
-        float(bw.z_min), float(bw.span), float(below.bin_m), int(below.nbins), below.last, bw.keys, bw.cells,
-        bw.heights, top.table, int(top.block), float(top.fill),
+        np.ascontiguousarray(q),
+        np.ascontiguousarray(starts, dtype=np.int64),
+        np.ascontiguousarray(cluster_lo),
+        np.ascontiguousarray(cluster_hi),
+        np.argsort(cluster_lo[..., 2], axis=1, kind="stable"),
+        np.ascontiguousarray(rot, dtype=np.int64),
+        np.ascontiguousarray(t),
+        int(k),
+        float(bw.origin_xy[0]),
+        float(bw.origin_xy[1]),
+        float(bw.cell_m),
+        int(bw.nx),
+        int(bw.ny),
+        float(bw.z_min),
+        float(bw.span),
+        float(below.bin_m),
+        int(below.nbins),
+        below.last,
+        bw.keys,
+        bw.cells,
+        bw.heights,
+        top.table,
+        int(top.block),
+        float(top.fill),
     )
     return np.stack([kept.min(axis=1), kept.max(axis=1), kept.var(axis=1)], axis=1)

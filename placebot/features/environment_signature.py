@@ -95,8 +95,15 @@ def _below(lo: float, hi: float, t_lo: float, t_hi: float) -> int:
 
 
 @numba.njit(cache=True)
-def _environment(node_lo: np.ndarray, node_hi: np.ndarray, ranges: np.ndarray, first_leaf: int,
-                 xyz: np.ndarray, p: np.ndarray, r2: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _environment(
+    node_lo: np.ndarray,
+    node_hi: np.ndarray,
+    ranges: np.ndarray,
+    first_leaf: int,
+    xyz: np.ndarray,
+    p: np.ndarray,
+    r2: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     n = len(p)
     counts = np.empty((n, BINS))
     nearest = np.empty((n, BINS))
@@ -165,8 +172,18 @@ def _environment(node_lo: np.ndarray, node_hi: np.ndarray, ranges: np.ndarray, f
                 a1 = _below(az, bz, c_lo, c_hi)
                 a2 = _below(az, bz, 0.0, 0.0)
                 a3 = _below(az, bz, -c_hi, -c_lo)
-                if (rho_lo > 0.0 and up >= 0 and right >= 0 and d_ge >= 0 and s_ge >= 0 and d_le >= 0
-                        and s_le >= 0 and a1 >= 0 and a2 >= 0 and a3 >= 0):
+                if (
+                    rho_lo > 0.0
+                    and up >= 0
+                    and right >= 0
+                    and d_ge >= 0
+                    and s_ge >= 0
+                    and d_le >= 0
+                    and s_le >= 0
+                    and a1 >= 0
+                    and a2 >= 0
+                    and a3 >= 0
+                ):
                     r = _region(up == 1, right == 1, d_ge == 1, d_le == 1, s_ge == 1, s_le == 1, a1 + a2 + a3)
                     cnt[r] += ranges[h, 1] - ranges[h, 0]
                     if rho_lo < _least(best, r):
@@ -205,11 +222,12 @@ def environment_signatures(tree: PointTree, p: np.ndarray, r2: np.ndarray) -> tu
     node_lo, node_hi, ranges = heap_arrays(tree)
     p = np.ascontiguousarray(p, dtype=np.float64)
     r2 = np.ascontiguousarray(r2, dtype=np.float64)
-    counts, nearest, ties = _environment(node_lo, node_hi, ranges, (1 << tree.depth) - 1,
-                                         np.ascontiguousarray(tree.xyz), p, r2)
+    counts, nearest, ties = _environment(
+        node_lo, node_hi, ranges, (1 << tree.depth) - 1, np.ascontiguousarray(tree.xyz), p, r2
+    )
     redo = np.flatnonzero(ties)
     points = np.ascontiguousarray(tree.xyz.T)
     for s in range(0, len(redo), REDO_CHUNK):
-        rows = redo[s:s + REDO_CHUNK]
+        rows = redo[s : s + REDO_CHUNK]
         counts[rows], nearest[rows] = _by_einsum(points, p[rows], r2[rows])
     return counts, nearest

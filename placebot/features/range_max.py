@@ -60,6 +60,8 @@ class RangeMax2D:
         flat = self.table.ravel()
         base = (a * self.table.shape[1] + b) * nx
         row0, row1 = (base + i0) * ny, (base + ia) * ny
-        m = np.maximum(np.maximum(flat.take(row0 + j0), flat.take(row1 + j0)),
-                       np.maximum(flat.take(row0 + jb), flat.take(row1 + jb)))
+        m = np.maximum(
+            np.maximum(flat.take(row0 + j0), flat.take(row1 + j0)),
+            np.maximum(flat.take(row0 + jb), flat.take(row1 + jb)),
+        )
         return np.where(off, self.fill, np.maximum(m, self.fill))

@@ -130,12 +130,15 @@ def featurize_reference(
     idx = BelowIndex.build(area, cfg.contact_cell_m)
     out = np.empty((len(T), 120), dtype=np.float32)
     for s in range(0, len(T), CHUNK):
-        Tc = T[s:s + CHUNK]
+        Tc = T[s : s + CHUNK]
         world = np.matmul(obj[None], np.swapaxes(Tc[:, :3, :3], 1, 2)) + Tc[:, None, :3, 3]
         lo, hi = world.min(axis=1), world.max(axis=1)
         p = (lo + hi) / 2.0  # the placing point: the centre of the object's box at the placement
-        out[s:s + CHUNK, 0:3] = contact_features_reference(idx, world, cfg.contact_k)
-        out[s:s + CHUNK, 3:24] = caging_features_reference(lo, hi, area, cfg.cage_scale, cfg.cage_centre_scale,
-                                                           cfg.empty)
-        out[s:s + CHUNK, 24:120] = signature_features_reference(world, p, area, cfg.signature_radius_factor, cfg.empty)
+        out[s : s + CHUNK, 0:3] = contact_features_reference(idx, world, cfg.contact_k)
+        out[s : s + CHUNK, 3:24] = caging_features_reference(
+            lo, hi, area, cfg.cage_scale, cfg.cage_centre_scale, cfg.empty
+        )
+        out[s : s + CHUNK, 24:120] = signature_features_reference(
+            world, p, area, cfg.signature_radius_factor, cfg.empty
+        )
     return out

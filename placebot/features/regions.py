@@ -52,8 +52,14 @@ def regions(dx: np.ndarray, dy: np.ndarray, dz: np.ndarray) -> tuple[np.ndarray,
     c = rho * COS45
     d, s = dy - dx, dx + dy
     u8 = np.uint8
-    bits = ((dy >= 0.0).view(u8) | ((dx >= 0.0).view(u8) << 1) | ((d >= 0.0).view(u8) << 2)
-            | ((d <= 0.0).view(u8) << 3) | ((s >= 0.0).view(u8) << 4) | ((s <= 0.0).view(u8) << 5))
+    bits = (
+        (dy >= 0.0).view(u8)
+        | ((dx >= 0.0).view(u8) << 1)
+        | ((d >= 0.0).view(u8) << 2)
+        | ((d <= 0.0).view(u8) << 3)
+        | ((s >= 0.0).view(u8) << 4)
+        | ((s <= 0.0).view(u8) << 5)
+    )
     # theta >= 45, 90, 135 deg  <=>  dz <= rho cos 45, dz <= 0, dz <= -rho cos 45; 0 at rho = 0
     a = ((dz <= c).view(u8) + (dz <= 0.0).view(u8) + (dz <= -c).view(u8)) * (rho > 0.0).view(u8)
     return rho, AZIMUTH.take(bits) + 8 * a.astype(np.int64)

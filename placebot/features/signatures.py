@@ -26,7 +26,12 @@ def ratio_features(c_ab: np.ndarray, t_ab: np.ndarray, empty: float) -> np.ndarr
 
 
 def signature_features(
-    rotated: RotatedObject, t: np.ndarray, p: np.ndarray, tree: PointTree, radius_factor: float, empty: float,
+    rotated: RotatedObject,
+    t: np.ndarray,
+    p: np.ndarray,
+    tree: PointTree,
+    radius_factor: float,
+    empty: float,
 ) -> np.ndarray:
     """(C,96) for C placements of the object (``rotated``, translations t (C,3) [m]) with
     placing points p (C,3) [m] in the area given by its kd-tree."""

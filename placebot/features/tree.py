@@ -85,8 +85,9 @@ def _sorted_rows(forms: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.
     return np.take_along_axis(values, by, axis=2), np.take_along_axis(index, by, axis=2)
 
 
-def rank(values: np.ndarray, rows: np.ndarray, x: np.ndarray, right: bool,
-         offset: np.ndarray | None = None) -> np.ndarray:
+def rank(
+    values: np.ndarray, rows: np.ndarray, x: np.ndarray, right: bool, offset: np.ndarray | None = None
+) -> np.ndarray:
     """For rows (R, W) of sorted ``values``: the number of values v of row ``rows[i]`` below
     ``x[i]`` (``right``: at or below), or of ``v - offset[i]`` if given (as floats: monotone in
     v), by a binary search of all rows at once."""

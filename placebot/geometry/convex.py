@@ -22,7 +22,7 @@ class ConvexPart:
     name: str = ""
 
     @staticmethod
-    def from_points(points: np.ndarray, name: str = "") -> "ConvexPart":
+    def from_points(points: np.ndarray, name: str = "") -> ConvexPart:
         """The convex hull of ``points`` (N,3) [m]; raises :class:`GeometryError` if degenerate."""
         pts = np.asarray(points, dtype=float)
         if pts.ndim != 2 or pts.shape[1] != 3 or len(pts) < 4:
@@ -48,7 +48,7 @@ class ConvexPart:
         faces[flip] = faces[flip][:, [0, 2, 1]]
         return ConvexPart(vertices=verts, faces=faces, name=name)
 
-    def transformed(self, T: np.ndarray) -> "ConvexPart":
+    def transformed(self, T: np.ndarray) -> ConvexPart:
         """The same part with its vertices mapped by the pose ``T`` (4,4)."""
         return ConvexPart(transform_points(T, self.vertices), self.faces.copy(), self.name)
 

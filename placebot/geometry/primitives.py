@@ -174,5 +174,7 @@ def revolved_shell(
                 for r, z in quad:
                     r = max(r, 0.0)
                     pts.append([r * np.cos(a), r * np.sin(a), z])
-            parts.append(ConvexPart.from_points(np.unique(np.round(np.array(pts), 12), axis=0), f"{name}_{i:02d}_{k:02d}"))
+            parts.append(
+                ConvexPart.from_points(np.unique(np.round(np.array(pts), 12), axis=0), f"{name}_{i:02d}_{k:02d}")
+            )
     return parts

@@ -118,30 +118,57 @@ LONG_THIN = ("candy-cane", "spoon", "tuning-fork")
 
 _rules: list[PreferenceRule] = []
 for _rack in RACKS:
-    _rules.append(PreferenceRule("plate", _rack, (Axis("horizontal", 20.0), Inside("slots")),
-                                 "plates stand vertically in the rack's slots"))
+    _rules.append(
+        PreferenceRule(
+            "plate", _rack, (Axis("horizontal", 20.0), Inside("slots")), "plates stand vertically in the rack's slots"
+        )
+    )
     for _o in ("mug", "bowl", "martini"):
-        _rules.append(PreferenceRule(_o, _rack, (Axis("down", 60.0),),
-                                     f"a {_o} goes upside down, or opening-down slanted, in a rack"))
+        _rules.append(
+            PreferenceRule(
+                _o, _rack, (Axis("down", 60.0),), f"a {_o} goes upside down, or opening-down slanted, in a rack"
+            )
+        )
 _rules.append(PreferenceRule("plate", "flat", (Axis("up", 15.0),), "a plate lies flat, face up, on a table"))
 for _o in ("mug", "martini", "bowl"):
     _rules.append(PreferenceRule(_o, "flat", (Axis("up", 15.0),), f"a {_o} stands upright on a table"))
 for _o in LONG_THIN:
     _rules.append(PreferenceRule(_o, "flat", (Axis("horizontal", 20.0),), f"a {_o} lies on a table"))
-    _rules.append(PreferenceRule(_o, "pen-holder", (Axis("vertical", 45.0), Inside("cup", "lowest")),
-                                 f"a {_o} stands inside the pen holder"))
+    _rules.append(
+        PreferenceRule(
+            _o, "pen-holder", (Axis("vertical", 45.0), Inside("cup", "lowest")), f"a {_o} stands inside the pen holder"
+        )
+    )
 _rules.append(PreferenceRule("disc", "flat", (Axis("vertical", 15.0),), "a disc lies flat on a table"))
 # A 12 cm disc cannot stand in an 8 cm holder: on its edge it dips at most 1.2 cm below the rim
 # (the chord that fits the mouth) and tips over. The spec names no preference for this pair;
 # the one sensible stable way is lying flat across the mouth, so that is the preferred one.
-_rules.append(PreferenceRule("disc", "pen-holder", (Axis("vertical", 15.0), Inside("mouth", "com")),
-                             "a disc too wide to stand in the holder lies flat across its mouth"))
-_rules.append(PreferenceRule("candy-cane", "hook", (Axis("up", 30.0), Inside("below_rod")),
-                             "a candy cane hangs on the hook by its crook"))
-_rules.append(PreferenceRule("disc", "hook", (Axis("x", 30.0), Inside("rod")),
-                             "a disc hangs on the hook with the rod through its hole"))
-_rules.append(PreferenceRule("martini", "stemware-holder", (Axis("down", 20.0), Inside("hanging")),
-                             "a martini glass hangs upside down from the stemware holder by its foot"))
+_rules.append(
+    PreferenceRule(
+        "disc",
+        "pen-holder",
+        (Axis("vertical", 15.0), Inside("mouth", "com")),
+        "a disc too wide to stand in the holder lies flat across its mouth",
+    )
+)
+_rules.append(
+    PreferenceRule(
+        "candy-cane", "hook", (Axis("up", 30.0), Inside("below_rod")), "a candy cane hangs on the hook by its crook"
+    )
+)
+_rules.append(
+    PreferenceRule(
+        "disc", "hook", (Axis("x", 30.0), Inside("rod")), "a disc hangs on the hook with the rod through its hole"
+    )
+)
+_rules.append(
+    PreferenceRule(
+        "martini",
+        "stemware-holder",
+        (Axis("down", 20.0), Inside("hanging")),
+        "a martini glass hangs upside down from the stemware holder by its foot",
+    )
+)
 
 PREFERENCE_RULES: dict[tuple[str, str], PreferenceRule] = {(r.object, r.area): r for r in _rules}
 """The table: (object, area) -> rule, one per study pair."""

@@ -10,5 +10,15 @@ from placebot.learning.shared_fast import solve_shared_fast
 from placebot.learning.shared_qp import solve_shared_qp
 from placebot.learning.svm import SvmResult, train_independent, train_joint, train_svm
 
-__all__ = ["LearningError", "SharedResult", "SvmResult", "shared_objective", "solve_shared_fast", "solve_shared_qp",
-           "svm_objective", "train_independent", "train_joint", "train_svm"]
+__all__ = [
+    "LearningError",
+    "SharedResult",
+    "SvmResult",
+    "shared_objective",
+    "solve_shared_fast",
+    "solve_shared_qp",
+    "svm_objective",
+    "train_independent",
+    "train_joint",
+    "train_svm",
+]

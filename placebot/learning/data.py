@@ -106,7 +106,9 @@ def check_hyper(C: float, lam_s: float = 0.0, lam_b: float = 0.0) -> tuple[float
     return vals[0], vals[1], vals[2]
 
 
-def check_weights(S: np.ndarray, B: np.ndarray, b: np.ndarray, r: int, p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def check_weights(
+    S: np.ndarray, B: np.ndarray, b: np.ndarray, r: int, p: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Validate model weights: ``S`` and ``B`` of shape ``(r, p)``, ``b`` of shape ``(r,)``, all finite."""
     S, B, b = (np.asarray(a, dtype=np.float64) for a in (S, B, b))
     for name, a, shape in (("S", S, (r, p)), ("B", B, (r, p)), ("b", b, (r,))):

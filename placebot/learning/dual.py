@@ -19,8 +19,9 @@ import numpy as np
 from placebot.learning.regularizer import prox_R
 
 
-def project_dual_feasible(alphas: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float,
-                          iters: int = 100) -> list[np.ndarray]:
+def project_dual_feasible(
+    alphas: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float, iters: int = 100
+) -> list[np.ndarray]:
     """Euclidean projection of each task's ``alpha_i`` ``(n_i,)`` onto
     ``{0 <= a <= C, y_i . a = 0}``: ``a = clip(alpha - tau y, 0, C)`` with ``tau`` by bisection
     (``y . a`` is non-increasing in ``tau``), to machine precision."""
@@ -46,8 +47,9 @@ def dual_Z(alphas: Sequence[np.ndarray], Xs: Sequence[np.ndarray], ys: Sequence[
     return np.stack([X.T @ (a * y) for a, X, y in zip(alphas, Xs, ys)])
 
 
-def dual_objective(alphas: Sequence[np.ndarray], Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray],
-                   lam_s: float, lam_b: float) -> tuple[float, np.ndarray]:
+def dual_objective(
+    alphas: Sequence[np.ndarray], Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], lam_s: float, lam_b: float
+) -> tuple[float, np.ndarray]:
     """Dual objective at a feasible ``alpha`` and the matching primal weights ``W = prox_R(Z)`` ``(r, p)``."""
     W = prox_R(dual_Z(alphas, Xs, ys), lam_s, lam_b)
     return float(sum(a.sum() for a in alphas)) - 0.5 * float(np.sum(W * W)), W

@@ -62,9 +62,15 @@ class PlacementModel:
     def save(self, path: str | Path) -> Path:
         """Write the model atomically as a ``.npz`` file."""
         meta = {
-            "magic": MODEL_MAGIC, "format": MODEL_FORMAT, "method": self.method, "tasks": list(self.tasks),
-            "feature_version": self.feature_version, "data_digest": self.data_digest,
-            "hyper": self.hyper, "solver": self.solver, "selection": self.selection,
+            "magic": MODEL_MAGIC,
+            "format": MODEL_FORMAT,
+            "method": self.method,
+            "tasks": list(self.tasks),
+            "feature_version": self.feature_version,
+            "data_digest": self.data_digest,
+            "hyper": self.hyper,
+            "solver": self.solver,
+            "selection": self.selection,
         }
         arrays = {"W": self.W, "b": self.b, "scale_mean": self.scaler.mean, "scale_scale": self.scaler.scale}
         if self.S is not None and self.B is not None:
@@ -83,20 +89,31 @@ def load_model(path: str | Path, feature_version: int | None = None) -> Placemen
             meta = json.loads(str(z["meta_json"]))
             arrays = {k: z[k] for k in z.files if k != "meta_json"}
     except (OSError, ValueError, KeyError, zipfile.BadZipFile, json.JSONDecodeError, EOFError) as exc:
-        raise LearningError(f"{str(p)!r} is not a placebot model file (expected an .npz written by 'placebot train')") from exc
+        raise LearningError(
+            f"{str(p)!r} is not a placebot model file (expected an .npz written by 'placebot train')"
+        ) from exc
     if not isinstance(meta, dict) or meta.get("magic") != MODEL_MAGIC:
         raise LearningError(f"{str(p)!r} is not a placebot model file (expected an .npz written by 'placebot train')")
     if meta.get("format") != MODEL_FORMAT:
-        raise LearningError(f"{str(p)!r} is model format {meta.get('format')}; this placebot reads format {MODEL_FORMAT}")
+        raise LearningError(
+            f"{str(p)!r} is model format {meta.get('format')}; this placebot reads format {MODEL_FORMAT}"
+        )
     if feature_version is not None and meta.get("feature_version") != feature_version:
         raise LearningError(
             f"{str(p)!r} was trained on feature version {meta.get('feature_version')}; these features are version "
             f"{feature_version}: retrain it with 'placebot train'"
         )
     return PlacementModel(
-        method=meta["method"], tasks=tuple(meta["tasks"]), W=arrays["W"], b=arrays["b"],
+        method=meta["method"],
+        tasks=tuple(meta["tasks"]),
+        W=arrays["W"],
+        b=arrays["b"],
         scaler=Standardizer(arrays["scale_mean"], arrays["scale_scale"]),
-        feature_version=int(meta["feature_version"]), data_digest=meta["data_digest"],
-        hyper=meta.get("hyper", {}), solver=meta.get("solver", {}), S=arrays.get("S"), B=arrays.get("B"),
+        feature_version=int(meta["feature_version"]),
+        data_digest=meta["data_digest"],
+        hyper=meta.get("hyper", {}),
+        solver=meta.get("solver", {}),
+        S=arrays.get("S"),
+        B=arrays.get("B"),
         selection=meta.get("selection", {}),
     )

@@ -34,8 +34,16 @@ def regularizer(S: np.ndarray, B: np.ndarray, lam_s: float, lam_b: float) -> flo
     return val
 
 
-def shared_objective_unchecked(S: np.ndarray, B: np.ndarray, b: np.ndarray, Xs: Sequence[np.ndarray],
-                               ys: Sequence[np.ndarray], C: float, lam_s: float, lam_b: float) -> float:
+def shared_objective_unchecked(
+    S: np.ndarray,
+    B: np.ndarray,
+    b: np.ndarray,
+    Xs: Sequence[np.ndarray],
+    ys: Sequence[np.ndarray],
+    C: float,
+    lam_s: float,
+    lam_b: float,
+) -> float:
     """Eq. 2 without input validation (for solvers that already validated)."""
     W = S + B
     val = 0.5 * float(np.sum(W * W)) + regularizer(S, B, lam_s, lam_b)
@@ -44,8 +52,16 @@ def shared_objective_unchecked(S: np.ndarray, B: np.ndarray, b: np.ndarray, Xs: 
     return val
 
 
-def shared_objective(S: np.ndarray, B: np.ndarray, b: np.ndarray, Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray],
-                     C: float, lam_s: float, lam_b: float) -> float:
+def shared_objective(
+    S: np.ndarray,
+    B: np.ndarray,
+    b: np.ndarray,
+    Xs: Sequence[np.ndarray],
+    ys: Sequence[np.ndarray],
+    C: float,
+    lam_s: float,
+    lam_b: float,
+) -> float:
     """Value of the shared-sparsity objective (Eq. 2).
 
     Args:
@@ -83,5 +99,11 @@ def svm_objective(w: np.ndarray, b: float, X: np.ndarray, y: np.ndarray, C: floa
     t = check_tasks([X], [y])
     C, _, _ = check_hyper(C)
     w = np.asarray(w, dtype=np.float64)
-    S, _, bb = check_weights(w.reshape(1, -1) if w.ndim == 1 else w, np.zeros((1, t.p)), np.atleast_1d(np.asarray(b, dtype=np.float64)), 1, t.p)
+    S, _, bb = check_weights(
+        w.reshape(1, -1) if w.ndim == 1 else w,
+        np.zeros((1, t.p)),
+        np.atleast_1d(np.asarray(b, dtype=np.float64)),
+        1,
+        t.p,
+    )
     return 0.5 * float(S[0] @ S[0]) + C * hinge_sum(S[0], float(bb[0]), t.Xs[0], t.ys[0])

@@ -17,7 +17,7 @@ class Standardizer:
     scale: np.ndarray  # (p,)
 
     @staticmethod
-    def fit(X: np.ndarray) -> "Standardizer":
+    def fit(X: np.ndarray) -> Standardizer:
         X = np.asarray(X, dtype=np.float64)
         if X.ndim != 2 or len(X) == 0:
             raise LearningError(f"cannot fit scaling on features of shape {X.shape}; expected (n, p) with n >= 1")

@@ -37,16 +37,30 @@ from placebot.learning.regularizer import prox_R, split_SB
 from placebot.learning.result import SharedResult
 
 
-def _primal_value(W: np.ndarray, Xs, ys, C: float, lam_s: float, lam_b: float) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
+def _primal_value(
+    W: np.ndarray, Xs, ys, C: float, lam_s: float, lam_b: float
+) -> tuple[float, np.ndarray, np.ndarray, np.ndarray]:
     """Eq. 2 at ``W`` with the exact best biases and split: ``(objective, S, B, b)``."""
     b = np.array([best_bias(X @ W[i], y) for i, (X, y) in enumerate(zip(Xs, ys))])
     S, B = split_SB(W, lam_s, lam_b)
     return shared_objective_unchecked(S, B, b, Xs, ys, C, lam_s, lam_b), S, B, b
 
 
-def solve_shared_fast(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float, lam_s: float, lam_b: float, *,
-                      tol: float = 1e-6, max_iter: int = 20000, check_every: int = 20, rho: float | None = None,
-                      sigma: float = 1.0, relax: float = 1.6, strict: bool = False) -> SharedResult:
+def solve_shared_fast(
+    Xs: Sequence[np.ndarray],
+    ys: Sequence[np.ndarray],
+    C: float,
+    lam_s: float,
+    lam_b: float,
+    *,
+    tol: float = 1e-6,
+    max_iter: int = 20000,
+    check_every: int = 20,
+    rho: float | None = None,
+    sigma: float = 1.0,
+    relax: float = 1.6,
+    strict: bool = False,
+) -> SharedResult:
     """Solve Eq. 2 by certified ADMM.
 
     Args:
@@ -151,12 +165,25 @@ def solve_shared_fast(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: flo
                 Minv = factor(rho, sigma)
 
     if strict and status != "solved":
-        raise LearningError(f"ADMM did not reach relative duality gap {tol:g} in {max_iter} iterations "
-                            f"(reached {rel:.3g})")
+        raise LearningError(
+            f"ADMM did not reach relative duality gap {tol:g} in {max_iter} iterations (reached {rel:.3g})"
+        )
     obj, (S, B, b) = best
-    return SharedResult(S=S, B=B, b=b, objective=float(obj), solver="admm", status=status, iterations=it,
-                        time_s=time.process_time() - t0, primal_residual=rp_norm, dual_residual=dp_norm,
-                        duality_gap=float(gap), relative_gap=float(rel), dual_objective=float(D_best))
+    return SharedResult(
+        S=S,
+        B=B,
+        b=b,
+        objective=float(obj),
+        solver="admm",
+        status=status,
+        iterations=it,
+        time_s=time.process_time() - t0,
+        primal_residual=rp_norm,
+        dual_residual=dp_norm,
+        duality_gap=float(gap),
+        relative_gap=float(rel),
+        dual_objective=float(D_best),
+    )
 
 
 def sum_sq_AT(A: Sequence[np.ndarray], vs: Sequence[np.ndarray]) -> np.ndarray:

@@ -48,8 +48,14 @@ def build_qp(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float, lam_s
     rp = r * p
     oS, oB, ob, ot, ou, ox = 0, rp, 2 * rp, 2 * rp + r, 3 * rp + r, 3 * rp + r + p
     m = ox + N
-    layout = {"S": slice(oS, oB), "B": slice(oB, ob), "b": slice(ob, ot), "t": slice(ot, ou),
-              "u": slice(ou, ox), "xi": slice(ox, m)}
+    layout = {
+        "S": slice(oS, oB),
+        "B": slice(oB, ob),
+        "b": slice(ob, ot),
+        "t": slice(ot, ou),
+        "u": slice(ou, ox),
+        "xi": slice(ox, m),
+    }
     I = sp.identity(rp, format="csc")
     PW = sp.bmat([[I, I], [I, I]], format="csc")
     P = sp.block_diag([PW, sp.csc_matrix((m - 2 * rp, m - 2 * rp))], format="csc")
@@ -98,8 +104,17 @@ def build_qp(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float, lam_s
     return P, q, G, h, lb, ub, layout
 
 
-def solve_shared_qp(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float, lam_s: float, lam_b: float,
-                    *, eps: float = 1e-9, max_iter: int = 500, verbose: bool = False) -> SharedResult:
+def solve_shared_qp(
+    Xs: Sequence[np.ndarray],
+    ys: Sequence[np.ndarray],
+    C: float,
+    lam_s: float,
+    lam_b: float,
+    *,
+    eps: float = 1e-9,
+    max_iter: int = 500,
+    verbose: bool = False,
+) -> SharedResult:
     """Solve Eq. 2 exactly with PIQP (the reference solver).
 
     Args:
@@ -122,8 +137,14 @@ def solve_shared_qp(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float
     r, p = t.r, t.p
     P, q, G, h, lb, ub, L = build_qp(t.Xs, t.ys, C, lam_s, lam_b)
     problem = qpsolvers.Problem(P, q, G, h, lb=lb, ub=ub)
-    settings = dict(eps_abs=eps, eps_rel=eps, check_duality_gap=True, eps_duality_gap_abs=eps,
-                    eps_duality_gap_rel=eps, max_iter=max_iter)
+    settings = dict(
+        eps_abs=eps,
+        eps_rel=eps,
+        check_duality_gap=True,
+        eps_duality_gap_abs=eps,
+        eps_duality_gap_rel=eps,
+        max_iter=max_iter,
+    )
     try:
         sol = qpsolvers.solve_problem(problem, solver="piqp", verbose=verbose, **settings)
     except Exception as e:  # qpsolvers / piqp errors are not placebot errors
@@ -131,8 +152,10 @@ def solve_shared_qp(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float
     info = sol.extras.get("info") if sol.extras else None
     status = str(getattr(info, "status", "unknown")).split(".")[-1]
     if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
-        raise LearningError(f"PIQP did not solve the shared-sparsity QP: status {status} after "
-                            f"{getattr(info, 'iter', '?')} iterations (r={r}, p={p}, N={sum(t.n)})")
+        raise LearningError(
+            f"PIQP did not solve the shared-sparsity QP: status {status} after "
+            f"{getattr(info, 'iter', '?')} iterations (r={r}, p={p}, N={sum(t.n)})"
+        )
     x = sol.x
     S = x[L["S"]].reshape(r, p).copy()
     B = x[L["B"]].reshape(r, p).copy()
@@ -140,8 +163,16 @@ def solve_shared_qp(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float
     obj = shared_objective_unchecked(S, B, b, t.Xs, t.ys, C, lam_s, lam_b)
     gap = _float_or_none(sol.duality_gap)
     return SharedResult(
-        S=S, B=B, b=b, objective=obj, solver="piqp-qp", status="solved" if status.lower().endswith("solved") else status,
-        iterations=int(getattr(info, "iter", -1)), time_s=time.process_time() - t0,
-        primal_residual=_float_or_none(sol.primal_residual), dual_residual=_float_or_none(sol.dual_residual),
-        duality_gap=gap, relative_gap=None if gap is None else abs(gap) / max(1.0, abs(obj)),
+        S=S,
+        B=B,
+        b=b,
+        objective=obj,
+        solver="piqp-qp",
+        status="solved" if status.lower().endswith("solved") else status,
+        iterations=int(getattr(info, "iter", -1)),
+        time_s=time.process_time() - t0,
+        primal_residual=_float_or_none(sol.primal_residual),
+        dual_residual=_float_or_none(sol.dual_residual),
+        duality_gap=gap,
+        relative_gap=None if gap is None else abs(gap) / max(1.0, abs(obj)),
     )

@@ -46,9 +46,16 @@ def train_svm(X: np.ndarray, y: np.ndarray, C: float, *, tol: float = 1e-6, max_
         LearningError: malformed data or ``C``.
     """
     res = solve_shared_fast([X], [y], C, 0.0, 0.0, tol=tol, max_iter=max_iter)
-    return SvmResult(w=res.W[0].copy(), b=float(res.b[0]), objective=res.objective, status=res.status,
-                     iterations=res.iterations, time_s=res.time_s, duality_gap=float(res.duality_gap),
-                     relative_gap=float(res.relative_gap))
+    return SvmResult(
+        w=res.W[0].copy(),
+        b=float(res.b[0]),
+        objective=res.objective,
+        status=res.status,
+        iterations=res.iterations,
+        time_s=res.time_s,
+        duality_gap=float(res.duality_gap),
+        relative_gap=float(res.relative_gap),
+    )
 
 
 def train_joint(Xs: Sequence[np.ndarray], ys: Sequence[np.ndarray], C: float, **kw) -> SvmResult:

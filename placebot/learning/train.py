@@ -47,18 +47,43 @@ def train_model(
     if method == "joint":
         r = train_joint(Xs, ys, C, tol=tol, max_iter=max_iter)
         W, b, S, B = r.w[None, :], np.array([r.b]), None, None
-        solver = {"solver": "admm", "status": r.status, "iterations": r.iterations, "time_s": r.time_s,
-                  "objective": r.objective, "duality_gap": r.duality_gap, "relative_gap": r.relative_gap}
+        solver = {
+            "solver": "admm",
+            "status": r.status,
+            "iterations": r.iterations,
+            "time_s": r.time_s,
+            "objective": r.objective,
+            "duality_gap": r.duality_gap,
+            "relative_gap": r.relative_gap,
+        }
         hyper = {"C": C}
     else:
         ls, lb = (lam_s, lam_b) if method == "shared" else (0.0, 0.0)
         r = solve_shared_fast(Xs, ys, C, ls, lb, tol=tol, max_iter=max_iter)
         W, b = r.W, r.b
         S, B = (r.S, r.B) if method == "shared" else (None, None)
-        solver = {"solver": r.solver, "status": r.status, "iterations": r.iterations, "time_s": r.time_s,
-                  "objective": r.objective, "duality_gap": r.duality_gap, "relative_gap": r.relative_gap,
-                  "dual_objective": r.dual_objective}
+        solver = {
+            "solver": r.solver,
+            "status": r.status,
+            "iterations": r.iterations,
+            "time_s": r.time_s,
+            "objective": r.objective,
+            "duality_gap": r.duality_gap,
+            "relative_gap": r.relative_gap,
+            "dual_objective": r.dual_objective,
+        }
         hyper = {"C": C, "lam_s": ls, "lam_b": lb}
     log.info("trained %s on %d tasks: %s", method, len(names), solver)
-    return PlacementModel(method=method, tasks=names, W=W, b=b, scaler=scaler, feature_version=feature_version,
-                          data_digest=data_digest, hyper=hyper, solver=solver, S=S, B=B)
+    return PlacementModel(
+        method=method,
+        tasks=names,
+        W=W,
+        b=b,
+        scaler=scaler,
+        feature_version=feature_version,
+        data_digest=data_digest,
+        hyper=hyper,
+        solver=solver,
+        S=S,
+        B=B,
+    )

@@ -71,9 +71,20 @@ def _wrap(x: np.ndarray) -> np.ndarray:
 def _check_viper_structure(table: DHTable) -> None:
     a, d, al, _ = table.a_m, table.d_m, table.alpha_rad, table.theta_offset_rad
     ok = (
-        d[1] == 0 and d[2] == 0 and d[4] == 0 and d[5] == 0 and a[3] == 0 and a[4] == 0 and a[5] == 0
-        and al[1] == 0 and al[5] == 0 and math.isclose(al[0], -math.pi / 2) and math.isclose(al[2], -math.pi / 2)
-        and math.isclose(al[3], math.pi / 2) and math.isclose(al[4], -math.pi / 2) and a[1] > 0
+        d[1] == 0
+        and d[2] == 0
+        and d[4] == 0
+        and d[5] == 0
+        and a[3] == 0
+        and a[4] == 0
+        and a[5] == 0
+        and al[1] == 0
+        and al[5] == 0
+        and math.isclose(al[0], -math.pi / 2)
+        and math.isclose(al[2], -math.pi / 2)
+        and math.isclose(al[3], math.pi / 2)
+        and math.isclose(al[4], -math.pi / 2)
+        and a[1] > 0
     )
     if not ok:
         raise RobotModelError(
@@ -142,8 +153,9 @@ def closed_form_ik(
     th6_singular = np.where(c5 > 0, sum46 - h4, h4 - dif46)
     th4 = np.stack([np.where(regular, np.arctan2(-w * M1[..., 2], -w * M0[..., 2]), h4) for w in (1.0, -1.0)], -1)
     th5 = np.stack([np.where(regular, w * th5p, th5p) for w in (1.0, -1.0)], -1)
-    th6 = np.stack([np.where(regular, np.arctan2(-w * M2[..., 1], w * M2[..., 0]), th6_singular)
-                    for w in (1.0, -1.0)], -1)  # (...,2,2,2)
+    th6 = np.stack(
+        [np.where(regular, np.arctan2(-w * M2[..., 1], w * M2[..., 0]), th6_singular) for w in (1.0, -1.0)], -1
+    )  # (...,2,2,2)
     shape = th4.shape
     theta = np.empty(shape + (6,))
     theta[..., 0] = th1[..., None, None]
@@ -188,18 +200,32 @@ class IKConfig:
 
     def __post_init__(self) -> None:
         w = self.weights
-        if not (isinstance(w, tuple) and len(w) == 6 and all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in w)):
+        if not (
+            isinstance(w, tuple)
+            and len(w) == 6
+            and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in w)
+        ):
             raise IKConfigError(f"IKConfig.weights must be a tuple of 6 positive numbers, got {w!r}")
-        check_positive(self, "position_tol_m", "rotation_tol_rad", "refine_position_m", "refine_rotation_rad",
-                       "damping", "fallback_damping", "max_step_rad", "duplicate_tol_rad", error=IKConfigError)
+        check_positive(
+            self,
+            "position_tol_m",
+            "rotation_tol_rad",
+            "refine_position_m",
+            "refine_rotation_rad",
+            "damping",
+            "fallback_damping",
+            "max_step_rad",
+            "duplicate_tol_rad",
+            error=IKConfigError,
+        )
         check_int(self, "max_refine_steps", 0, IKConfigError)
         check_int(self, "fallback_iterations", 1, IKConfigError)
         check_int(self, "fallback_random_seeds", 0, IKConfigError)
         check_int(self, "seed", 0, IKConfigError)
         if self.refine_position_m > self.position_tol_m or self.refine_rotation_rad > self.rotation_tol_rad:
-            raise IKConfigError("IKConfig.refine_position_m and refine_rotation_rad must not exceed "
-                                "position_tol_m and rotation_tol_rad")
+            raise IKConfigError(
+                "IKConfig.refine_position_m and refine_rotation_rad must not exceed position_tol_m and rotation_tol_rad"
+            )
 
 
 def _format_pose(name: str, T: np.ndarray) -> str:
@@ -236,8 +262,9 @@ class InverseKinematics:
         """The solution (6,) [rad] nearest to ``q_current`` (6,) [rad] (see :meth:`solve_all`)."""
         return self.solve_all(T_base_frame, frame, q_current)[0]
 
-    def solve_all(self, T_base_frame: np.ndarray, frame: str = "tcp", q_current: object | None = None,
-                  *, fallback: bool = True) -> np.ndarray:
+    def solve_all(
+        self, T_base_frame: np.ndarray, frame: str = "tcp", q_current: object | None = None, *, fallback: bool = True
+    ) -> np.ndarray:
         """Every distinct solution (k,6) [rad] within the joint limits for ``T_base_<frame>``,
         sorted by weighted distance to ``q_current`` (in branch order without it).
 
@@ -309,8 +336,10 @@ class InverseKinematics:
             cand = branches[i][valid[i]]
             where = f"sample {i} of {n - 1}"
             if len(cand) == 0:
-                raise UnreachableError(f"no IK solution at {where} of the path: "
-                                       f"{_format_pose(f'T_base_{frame}', T[i])} is out of the arm's reach")
+                raise UnreachableError(
+                    f"no IK solution at {where} of the path: "
+                    f"{_format_pose(f'T_base_{frame}', T[i])} is out of the arm's reach"
+                )
             cand = prev + _wrap(cand - prev)
             q = cand[int(np.argmin(self.distance(cand, prev)))]
             step = np.abs(q - prev)
@@ -404,8 +433,11 @@ class InverseKinematics:
         solutions (k,6) and the best residual (position [m], rotation [rad]) reached."""
         cfg = self.config
         rng = np.random.default_rng(cfg.seed)
-        seeds = seeds + [(self._lower + self._upper) / 2.0] + list(
-            rng.uniform(self._lower, self._upper, size=(cfg.fallback_random_seeds, 6)))
+        seeds = (
+            seeds
+            + [(self._lower + self._upper) / 2.0]
+            + list(rng.uniform(self._lower, self._upper, size=(cfg.fallback_random_seeds, 6)))
+        )
         m, d = self.robot.model, self.robot.data
         found: list[np.ndarray] = []
         best = (math.inf, math.inf)
@@ -436,17 +468,22 @@ class InverseKinematics:
                 found.append(q)
         return self._within_limits(found, []), best
 
-    def _unreachable_message(self, frame: str, T: np.ndarray, best: tuple[float, float] | None,
-                             outside: list[np.ndarray]) -> str:
+    def _unreachable_message(
+        self, frame: str, T: np.ndarray, best: tuple[float, float] | None, outside: list[np.ndarray]
+    ) -> str:
         msg = f"no IK solution within the joint limits for {_format_pose(f'T_base_{frame}', T)}; "
-        msg += (f"best residual {best[0]:.4f} m, {best[1]:.4f} rad" if best is not None else
-                "the closed form has none (no numerical search)")
+        msg += (
+            f"best residual {best[0]:.4f} m, {best[1]:.4f} rad"
+            if best is not None
+            else "the closed form has none (no numerical search)"
+        )
         if outside:
             q = outside[0]
             i = int(np.argmax(np.maximum(self._lower - q, q - self._upper)))
             lim = self.robot.limits
-            msg += (f"; {len(outside)} solution(s) exist outside the limits, e.g. joint {lim.names[i]!r} = "
-                    f"{math.degrees(q[i]):.2f} deg (limits [{math.degrees(lim.lower[i]):.2f}, "
-                    f"{math.degrees(lim.upper[i]):.2f}] deg)")
+            msg += (
+                f"; {len(outside)} solution(s) exist outside the limits, e.g. joint {lim.names[i]!r} = "
+                f"{math.degrees(q[i]):.2f} deg (limits [{math.degrees(lim.lower[i]):.2f}, "
+                f"{math.degrees(lim.upper[i]):.2f}] deg)"
+            )
         return msg
-

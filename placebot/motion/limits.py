@@ -89,6 +89,7 @@ class JointLimits:
         velocity_deg_s: Sequence[float],
     ) -> JointLimits:
         """Limits given in degrees and degrees per second, stored in radians."""
+
         def rad(xs: Sequence[float]) -> tuple[float, ...]:
             return tuple(math.radians(float(x)) for x in xs)
 

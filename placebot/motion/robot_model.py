@@ -111,8 +111,12 @@ class RobotModel:
         path = default_urdf_path() if urdf_path is None else Path(urdf_path)
         if not path.is_file():
             raise RobotModelError(f"URDF file {str(path)!r} does not exist; expected a robot description (.urdf)")
-        if not (isinstance(gripper_opening_m, (int, float)) and not isinstance(gripper_opening_m, bool)
-                and math.isfinite(gripper_opening_m) and 0.0 <= gripper_opening_m <= MAX_GRIPPER_OPENING_M):
+        if not (
+            isinstance(gripper_opening_m, (int, float))
+            and not isinstance(gripper_opening_m, bool)
+            and math.isfinite(gripper_opening_m)
+            and 0.0 <= gripper_opening_m <= MAX_GRIPPER_OPENING_M
+        ):
             raise RobotModelError(
                 f"gripper_opening_m must be a number of metres in [0, {MAX_GRIPPER_OPENING_M}], "
                 f"got {gripper_opening_m!r}"
@@ -161,8 +165,12 @@ class RobotModel:
         self.collision_model = geom
         self.joint_names = VIPER_S850_JOINT_NAMES
         try:
-            self.urdf_limits = JointLimits(VIPER_S850_JOINT_NAMES, tuple(model.lowerPositionLimit),
-                                           tuple(model.upperPositionLimit), tuple(model.velocityLimit))
+            self.urdf_limits = JointLimits(
+                VIPER_S850_JOINT_NAMES,
+                tuple(model.lowerPositionLimit),
+                tuple(model.upperPositionLimit),
+                tuple(model.velocityLimit),
+            )
         except JointLimitsError as exc:
             raise RobotModelError(f"URDF {str(path)!r} has malformed joint limits: {exc}") from exc
         if limits is not None:
@@ -222,8 +230,9 @@ class RobotModel:
     def T_tool0_tcp(self) -> np.ndarray:
         """``T_tool0_tcp`` (4,4): the tcp in the flange frame (0.12 m along z with the gripper)."""
         if "tcp" not in self._body_frames:
-            raise RobotModelError(f"{self.urdf_path.name} has no 'tcp' frame (no gripper); valid frames: "
-                                  f"{choices(self._body_frames)}")
+            raise RobotModelError(
+                f"{self.urdf_path.name} has no 'tcp' frame (no gripper); valid frames: {choices(self._body_frames)}"
+            )
         return self.T_tool0("tcp")
 
     def finger_placement(self, geometry: str, opening_m: float) -> pin.SE3:
@@ -233,8 +242,12 @@ class RobotModel:
         ref = self._finger_ref.get(geometry)
         if ref is None:
             raise RobotModelError(f"{geometry!r} is not a finger collision object; valid: {choices(self._finger_ref)}")
-        if not (isinstance(opening_m, (int, float)) and not isinstance(opening_m, bool)
-                and math.isfinite(opening_m) and 0.0 <= opening_m <= MAX_GRIPPER_OPENING_M):
+        if not (
+            isinstance(opening_m, (int, float))
+            and not isinstance(opening_m, bool)
+            and math.isfinite(opening_m)
+            and 0.0 <= opening_m <= MAX_GRIPPER_OPENING_M
+        ):
             raise RobotModelError(
                 f"gripper opening must be a number of metres in [0, {MAX_GRIPPER_OPENING_M}], got {opening_m!r}"
             )

@@ -58,13 +58,21 @@ class PhysicsConfig:
     def __post_init__(self) -> None:
         check_positive(self, "time_step_s", "gravity_m_s2", error=PhysicsConfigError)
         check_nonnegative(
-            self, "friction", "rolling_friction", "spinning_friction", "restitution",
-            "linear_damping", "angular_damping", "collision_margin_m",
+            self,
+            "friction",
+            "rolling_friction",
+            "spinning_friction",
+            "restitution",
+            "linear_damping",
+            "angular_damping",
+            "collision_margin_m",
             error=PhysicsConfigError,
         )
         check_int(self, "solver_iterations", 1, PhysicsConfigError)
         if self.time_step_s > 0.01:
-            raise PhysicsConfigError(f"PhysicsConfig.time_step_s {self.time_step_s} s is too coarse; accepted: <= 0.01 s")
+            raise PhysicsConfigError(
+                f"PhysicsConfig.time_step_s {self.time_step_s} s is too coarse; accepted: <= 0.01 s"
+            )
         if self.restitution > 1:
             raise PhysicsConfigError(f"PhysicsConfig.restitution must be in [0, 1], got {self.restitution}")
 
@@ -90,8 +98,15 @@ class StabilityConfig:
 
     def __post_init__(self) -> None:
         check_positive(
-            self, "max_time_s", "min_time_s", "settle_window_s", "energy_delta_j_per_kg",
-            "settle_speed_m_s", "translation_tol_m", "rotation_tol_deg", "perturb_second_after_s",
+            self,
+            "max_time_s",
+            "min_time_s",
+            "settle_window_s",
+            "energy_delta_j_per_kg",
+            "settle_speed_m_s",
+            "translation_tol_m",
+            "rotation_tol_deg",
+            "perturb_second_after_s",
             error=PhysicsConfigError,
         )
         if self.perturb_second_after_s + self.min_time_s > self.max_time_s:

@@ -109,9 +109,16 @@ def simulate_placements_mujoco(
     return MujocoResult(rest, trans, rot, stable)
 
 
-def _mujoco_pass(mujoco, model, data, k: int, obj: Shape, poses: np.ndarray,  # noqa: ANN001
-                 kicks: tuple[np.ndarray, np.ndarray] | None,
-                 cfg: StabilityConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _mujoco_pass(
+    mujoco,
+    model,
+    data,
+    k: int,
+    obj: Shape,
+    poses: np.ndarray,  # noqa: ANN001
+    kicks: tuple[np.ndarray, np.ndarray] | None,
+    cfg: StabilityConfig,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     n = len(poses)
     rest = np.repeat(np.eye(4)[None], n, axis=0)
     trans, rot, stable = np.zeros(n), np.zeros(n), np.zeros(n, dtype=bool)
@@ -125,32 +132,35 @@ def _mujoco_pass(mujoco, model, data, k: int, obj: Shape, poses: np.ndarray,  # 
         for c in range(k):
             adr = 7 * c
             if c >= len(idx):
-                data.qpos[adr:adr + 3] = (100 + 5 * c, 100, 100)
+                data.qpos[adr : adr + 3] = (100 + 5 * c, 100, 100)
                 continue
             T = poses[idx[c]]
             q = quat_from_matrix(T[:3, :3])
-            data.qpos[adr:adr + 3] = T[:3, 3]
-            data.qpos[adr + 3:adr + 7] = (q[3], q[0], q[1], q[2])
+            data.qpos[adr : adr + 3] = T[:3, 3]
+            data.qpos[adr + 3 : adr + 7] = (q[3], q[0], q[1], q[2])
             if kicks is not None:
-                data.qvel[6 * c:6 * c + 3] = kicks[0][idx[c]]  # no spin: origin and COM move alike
+                data.qvel[6 * c : 6 * c + 3] = kicks[0][idx[c]]  # no spin: origin and COM move alike
         mujoco.mj_forward(model, data)  # xipos[b]: body b's centre of mass (body 0 is the world)
         aborted = np.zeros(len(idx), dtype=bool)
         kick_step = int(round(cfg.perturb_second_after_s / TIME_STEP_S))
         for s in range(steps):
             if kicks is not None and s == kick_step:
                 for c, i in enumerate(idx):
-                    data.qvel[6 * c:6 * c + 3] += kicks[1][i]
+                    data.qvel[6 * c : 6 * c + 3] += kicks[1][i]
             mujoco.mj_step(model, data)
             if s % check == 0 or s == steps - 1:
                 for c, i in enumerate(idx):
-                    if not aborted[c] and np.linalg.norm(data.xipos[c + 1] - com0[i]) > cfg.abort_factor * cfg.translation_tol_m:
+                    if (
+                        not aborted[c]
+                        and np.linalg.norm(data.xipos[c + 1] - com0[i]) > cfg.abort_factor * cfg.translation_tol_m
+                    ):
                         aborted[c] = True
                 if aborted.all():
                     break
         for c, i in enumerate(idx):
-            p = np.array(data.qpos[7 * c:7 * c + 3])
+            p = np.array(data.qpos[7 * c : 7 * c + 3])
             R = np.zeros(9)
-            mujoco.mju_quat2Mat(R, np.array(data.qpos[7 * c + 3:7 * c + 7]))
+            mujoco.mju_quat2Mat(R, np.array(data.qpos[7 * c + 3 : 7 * c + 7]))
             R = R.reshape(3, 3)
             rest[i][:3, :3], rest[i][:3, 3] = R, p
             trans[i] = np.linalg.norm(R @ obj.com_m + p - com0[i])

@@ -104,8 +104,15 @@ def simulate_placements(
     nudged = _simulate_pass(obj, area, poses[idx], perturbation_kicks(poses[idx], cfg), cfg, progress)
     stable = res.stable.copy()
     stable[idx] = nudged.stable
-    return StabilityResult(res.rest_poses, res.translation_m, res.rotation_rad, stable, res.settled, res.sim_time_s,
-                           stable_at_rest=res.stable)
+    return StabilityResult(
+        res.rest_poses,
+        res.translation_m,
+        res.rotation_rad,
+        stable,
+        res.settled,
+        res.sim_time_s,
+        stable_at_rest=res.stable,
+    )
 
 
 def _simulate_pass(

@@ -19,9 +19,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-from placebot.physics._pybullet import connect_direct, pb
 
 from placebot.geometry.transforms import invert, make_pose, matrix_from_quat, quat_from_matrix
+from placebot.physics._pybullet import connect_direct, pb
 from placebot.physics.config import PhysicsConfig
 from placebot.physics.errors import PhysicsError
 from placebot.shapes.base import Shape
@@ -90,7 +90,7 @@ class PhysicsWorld:
         )
         self._shape_cache: dict[int, int] = {}
 
-    def __enter__(self) -> "PhysicsWorld":
+    def __enter__(self) -> PhysicsWorld:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -173,7 +173,9 @@ class PhysicsWorld:
 
     def set_velocity(self, body: Body, linear_m_s: np.ndarray, angular_rad_s: np.ndarray) -> None:
         """Set the centre of mass's linear [m/s] and the angular [rad/s] velocity, world frame."""
-        pb.resetBaseVelocity(body.uid, list(map(float, linear_m_s)), list(map(float, angular_rad_s)), physicsClientId=self.cid)
+        pb.resetBaseVelocity(
+            body.uid, list(map(float, linear_m_s)), list(map(float, angular_rad_s)), physicsClientId=self.cid
+        )
 
     def pose(self, body: Body) -> np.ndarray:
         """``T_world_model`` of ``body``."""

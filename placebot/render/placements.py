@@ -9,10 +9,10 @@ from pathlib import Path
 
 import cv2
 import numpy as np
-from placebot.physics._pybullet import connect_direct, pb
 
 from placebot.geometry.transforms import quat_from_matrix
 from placebot.io.atomic import write_bytes_atomic
+from placebot.physics._pybullet import connect_direct, pb
 from placebot.shapes.base import Shape
 
 COLORS_RGBA = {
@@ -53,7 +53,9 @@ def render_placements(
             tmp = Path(td)
             pb.createMultiBody(0, -1, _visual(cid, area, AREA_RGBA, tmp), physicsClientId=cid)
             bodies = {
-                lab: pb.createMultiBody(0, -1, _visual(cid, obj, COLORS_RGBA[lab], tmp), basePosition=[0, 0, -50], physicsClientId=cid)
+                lab: pb.createMultiBody(
+                    0, -1, _visual(cid, obj, COLORS_RGBA[lab], tmp), basePosition=[0, 0, -50], physicsClientId=cid
+                )
                 for lab in COLORS_RGBA
             }
             lo, hi = area.bounds
@@ -61,7 +63,12 @@ def render_placements(
             size = float(np.linalg.norm(hi - lo))
             size = max(size, float(np.linalg.norm(obj.bounds[1] - obj.bounds[0])) * 1.5)
             view = pb.computeViewMatrixFromYawPitchRoll(
-                cameraTargetPosition=centre.tolist(), distance=1.3 * size, yaw=35.0, pitch=-30.0, roll=0.0, upAxisIndex=2
+                cameraTargetPosition=centre.tolist(),
+                distance=1.3 * size,
+                yaw=35.0,
+                pitch=-30.0,
+                roll=0.0,
+                upAxisIndex=2,
             )
             proj = pb.computeProjectionMatrixFOV(fov=45.0, aspect=1.0, nearVal=0.01, farVal=20.0)
             for T, lab, cap in zip(poses, labels, captions):
@@ -71,8 +78,14 @@ def render_placements(
                     bodies[lab], T[:3, 3].tolist(), quat_from_matrix(T[:3, :3]).tolist(), physicsClientId=cid
                 )
                 _, _, rgba, _, _ = pb.getCameraImage(
-                    tile_px, tile_px, view, proj, renderer=pb.ER_TINY_RENDERER,
-                    lightDirection=[0.4, -0.6, 1.0], shadow=0, physicsClientId=cid,
+                    tile_px,
+                    tile_px,
+                    view,
+                    proj,
+                    renderer=pb.ER_TINY_RENDERER,
+                    lightDirection=[0.4, -0.6, 1.0],
+                    shadow=0,
+                    physicsClientId=cid,
                 )
                 img = np.reshape(np.asarray(rgba, dtype=np.uint8), (tile_px, tile_px, 4))[:, :, :3]
                 img = cv2.cvtColor(img, cv2.COLOR_RGB2BGR)
@@ -86,7 +99,7 @@ def render_placements(
     rows = (n + cols - 1) // cols
     blank = np.full_like(tiles[0], 255)
     tiles += [blank] * (rows * cols - n)
-    sheet = np.vstack([np.hstack(tiles[r * cols:(r + 1) * cols]) for r in range(rows)])
+    sheet = np.vstack([np.hstack(tiles[r * cols : (r + 1) * cols]) for r in range(rows)])
     ok, png = cv2.imencode(".png", sheet)
     if not ok:
         raise RuntimeError("PNG encoding failed")

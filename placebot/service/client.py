@@ -18,8 +18,10 @@ def send_place_request(session: Any, keys: ServiceKeys, request: dict[str, Any] 
     payload = request if isinstance(request, (bytes, bytearray)) else dumps(request)
     replies = list(session.get(keys.place, payload=bytes(payload), timeout=timeout_s))
     if not replies:
-        raise NoReplyError(f"no daemon answered on {keys.place!r} within {timeout_s} s; is 'placebot serve' running "
-                           "and reachable at the endpoint?")
+        raise NoReplyError(
+            f"no daemon answered on {keys.place!r} within {timeout_s} s; is 'placebot serve' running "
+            "and reachable at the endpoint?"
+        )
     if len(replies) > 1:
         log.warning("%d daemons answered on %r; using the first reply", len(replies), keys.place)
     r = replies[0]

@@ -55,8 +55,10 @@ def _check_str(obj: object, *names: str) -> None:
 def check_key_prefix(value: object, what: str) -> str:
     """A Zenoh key expression without wildcards: chunks of letters, digits, ``-`` and ``_``."""
     if not isinstance(value, str) or not _KEY_RE.match(value):
-        raise ServiceConfigError(f"{what} must be a key expression like 'placebot' or 'lab/cell-1' (letters, digits, "
-                                 f"'-', '_', chunks separated by '/', no wildcards), got {value!r}")
+        raise ServiceConfigError(
+            f"{what} must be a key expression like 'placebot' or 'lab/cell-1' (letters, digits, "
+            f"'-', '_', chunks separated by '/', no wildcards), got {value!r}"
+        )
     return value
 
 
@@ -66,7 +68,9 @@ def check_endpoint(value: object, what: str) -> str:
         raise ServiceConfigError(f"{what} must be an endpoint like {DEFAULT_ENDPOINT!r}, got {value!r}")
     proto, addr = value.split("/", 1)
     if proto not in ENDPOINT_PROTOCOLS:
-        raise ServiceConfigError(f"{what} {value!r} has the unknown protocol {proto!r}; valid: {choices(ENDPOINT_PROTOCOLS)}")
+        raise ServiceConfigError(
+            f"{what} {value!r} has the unknown protocol {proto!r}; valid: {choices(ENDPOINT_PROTOCOLS)}"
+        )
     if proto != "unixsock-stream":
         m = _HOSTPORT_RE.match(addr.split("#", 1)[0])
         if m is None or not 0 <= int(m.group(2)) <= 65535:
@@ -121,8 +125,9 @@ class ServiceSettings:
     def __post_init__(self) -> None:
         check_int(self, "queue_size", 1, ServiceConfigError, maximum=1000)
         check_int(self, "max_request_bytes", 256, ServiceConfigError, maximum=16 * 1024 * 1024)
-        check_positive(self, "status_period_s", "shutdown_grace_s", error=ServiceConfigError,
-                       what="a positive number of seconds")
+        check_positive(
+            self, "status_period_s", "shutdown_grace_s", error=ServiceConfigError, what="a positive number of seconds"
+        )
 
 
 @dataclass(frozen=True)
@@ -179,8 +184,11 @@ class VerifySettings:
 
     def __post_init__(self) -> None:
         _check_bool(self, "default", "cache")
-        if isinstance(self.preload_top_k, bool) or not isinstance(self.preload_top_k, int) \
-                or not 0 <= self.preload_top_k <= 20:
+        if (
+            isinstance(self.preload_top_k, bool)
+            or not isinstance(self.preload_top_k, int)
+            or not 0 <= self.preload_top_k <= 20
+        ):
             raise _err(self, "preload_top_k", "an integer in [0, 20]", self.preload_top_k)
         if isinstance(self.batch, bool) or not isinstance(self.batch, int) or not 0 <= self.batch <= 100:
             raise _err(self, "batch", "an integer in [0, 100]", self.batch)
@@ -213,8 +221,15 @@ class ArmSettings:
         if self.driver not in valid:
             raise ServiceConfigError(f"ArmSettings.driver must be one of {choices(valid)}, got {self.driver!r}")
         check_key_prefix(self.node, "ArmSettings.node")
-        check_positive(self, "joint_state_timeout_s", "command_timeout_s", "trajectory_margin_s", "gripper_timeout_s",
-                       error=ServiceConfigError, what="a positive number of seconds")
+        check_positive(
+            self,
+            "joint_state_timeout_s",
+            "command_timeout_s",
+            "trajectory_margin_s",
+            "gripper_timeout_s",
+            error=ServiceConfigError,
+            what="a positive number of seconds",
+        )
         check_positive(self, "goal_tolerance_rad", error=ServiceConfigError, what="a positive number of radians")
 
 
@@ -236,8 +251,11 @@ class PlanningSettings:
             raise _err(self, "planner", '"none", a planner name or "module:attribute"', self.planner)
         check_int(self, "max_attempts", 1, ServiceConfigError, maximum=100)
         q = self.start_joints_deg
-        if (not isinstance(q, (list, tuple)) or len(q) != 6
-                or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in q)):
+        if (
+            not isinstance(q, (list, tuple))
+            or len(q) != 6
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in q)
+        ):
             raise _err(self, "start_joints_deg", "6 finite joint angles [deg]", q)
         object.__setattr__(self, "start_joints_deg", tuple(float(x) for x in q))
 
@@ -273,8 +291,10 @@ class AreaSettings:
             if not Path(self.shape).is_file():
                 raise ServiceConfigError(f"areas.{self.name}.shape: mesh file {self.shape!r} does not exist")
         elif self.shape not in AREA_NAMES:
-            raise ServiceConfigError(f"areas.{self.name}.shape {self.shape!r} is unknown; valid: {choices(AREA_NAMES)}, "
-                                     f"or a mesh file ({', '.join(MESH_SUFFIXES)})")
+            raise ServiceConfigError(
+                f"areas.{self.name}.shape {self.shape!r} is unknown; valid: {choices(AREA_NAMES)}, "
+                f"or a mesh file ({', '.join(MESH_SUFFIXES)})"
+            )
         try:
             T = validate_pose(self.T_base_area, f"areas.{self.name}.T_base_area")
         except PoseError as exc:
@@ -286,8 +306,11 @@ def pose_from_xyz_rpy(position_m: object, rpy_deg: object, what: str) -> np.ndar
     """``T`` from a position [m] and fixed-axis roll, pitch, yaw [deg]: R = Rz(yaw) Ry(pitch) Rx(roll)."""
     vals = []
     for name, v in (("position_m", position_m), ("rpy_deg", rpy_deg)):
-        if (not isinstance(v, (list, tuple)) or len(v) != 3
-                or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+        if (
+            not isinstance(v, (list, tuple))
+            or len(v) != 3
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
+        ):
             raise ServiceConfigError(f"{what}.{name} must be a list of 3 numbers, got {v!r}")
         if not all(math.isfinite(x) for x in v):
             raise ServiceConfigError(f"{what}.{name} has non-finite entries (NaN or inf): {list(v)!r}")
@@ -346,12 +369,16 @@ class DaemonConfig:
         for p in self.ranking.preload:
             o, sep, a = p.partition(":")
             if not sep or o not in OBJECT_NAMES or a not in names:
-                raise ServiceConfigError(f"ranking.preload entry {p!r} must be 'object:area' with an object of "
-                                         f"{choices(OBJECT_NAMES)} and a configured area of {choices(names)}")
+                raise ServiceConfigError(
+                    f"ranking.preload entry {p!r} must be 'object:area' with an object of "
+                    f"{choices(OBJECT_NAMES)} and a configured area of {choices(names)}"
+                )
         model = self.ranking.model_path(self.base_dir)
         if not model.is_file():
-            raise ServiceConfigError(f"ranking.model {str(model)!r} does not exist; give a model file from "
-                                     "'placebot train', or \"\" for the shipped model")
+            raise ServiceConfigError(
+                f"ranking.model {str(model)!r} does not exist; give a model file from "
+                "'placebot train', or \"\" for the shipped model"
+            )
 
     def area(self, name: str) -> AreaSettings:
         for a in self.areas:
@@ -369,8 +396,13 @@ class DaemonConfig:
 
 
 _SECTIONS: dict[str, type] = {
-    "zenoh": ZenohSettings, "service": ServiceSettings, "ranking": RankingSettings, "verify": VerifySettings,
-    "arm": ArmSettings, "planning": PlanningSettings, "client": ClientSettings,
+    "zenoh": ZenohSettings,
+    "service": ServiceSettings,
+    "ranking": RankingSettings,
+    "verify": VerifySettings,
+    "arm": ArmSettings,
+    "planning": PlanningSettings,
+    "client": ClientSettings,
 }
 _AREA_KEYS = ("shape", "position_m", "rpy_deg", "T_base_area")
 
@@ -391,14 +423,17 @@ def _area(name: str, table: object, base_dir: Path | None) -> AreaSettings:
         raise ServiceConfigError(f"[areas.{name}] must be a table, got {table!r}")
     unknown = sorted(set(table) - set(_AREA_KEYS))
     if unknown:
-        raise ServiceConfigError(f"unknown key(s) {choices(unknown)} in [areas.{name}]; valid keys: {choices(_AREA_KEYS)}")
+        raise ServiceConfigError(
+            f"unknown key(s) {choices(unknown)} in [areas.{name}]; valid keys: {choices(_AREA_KEYS)}"
+        )
     if "T_base_area" in table:
         if "position_m" in table or "rpy_deg" in table:
             raise ServiceConfigError(f"[areas.{name}] gives both T_base_area and position_m/rpy_deg; give one of them")
         T = table["T_base_area"]
     else:
-        T = pose_from_xyz_rpy(table.get("position_m", list(DEFAULT_AREA_POSITION_M)), table.get("rpy_deg", [0, 0, 0]),
-                              f"areas.{name}")
+        T = pose_from_xyz_rpy(
+            table.get("position_m", list(DEFAULT_AREA_POSITION_M)), table.get("rpy_deg", [0, 0, 0]), f"areas.{name}"
+        )
     shape = table.get("shape", name)
     if isinstance(shape, str) and Path(shape).suffix.lower() in MESH_SUFFIXES and base_dir is not None:
         shape = str(base_dir / Path(shape).expanduser())  # an absolute path stays as it is

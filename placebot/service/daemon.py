@@ -76,12 +76,26 @@ class Daemon:
         self.session = open_session(cfg.zenoh)
         if cfg.arm.driver != "none":
             a = cfg.arm
-            self.arm = make_device("arm", a.driver, session=self.session, prefix=cfg.zenoh.prefix, node=a.node,
-                                   joint_state_timeout_s=a.joint_state_timeout_s, command_timeout_s=a.command_timeout_s,
-                                   trajectory_margin_s=a.trajectory_margin_s, goal_tolerance_rad=a.goal_tolerance_rad,
-                                   client_id=f"{cfg.zenoh.prefix}-daemon")
-            self.gripper = make_device("gripper", a.driver, session=self.session, prefix=cfg.zenoh.prefix, node=a.node,
-                                       command_timeout_s=a.gripper_timeout_s)
+            self.arm = make_device(
+                "arm",
+                a.driver,
+                session=self.session,
+                prefix=cfg.zenoh.prefix,
+                node=a.node,
+                joint_state_timeout_s=a.joint_state_timeout_s,
+                command_timeout_s=a.command_timeout_s,
+                trajectory_margin_s=a.trajectory_margin_s,
+                goal_tolerance_rad=a.goal_tolerance_rad,
+                client_id=f"{cfg.zenoh.prefix}-daemon",
+            )
+            self.gripper = make_device(
+                "gripper",
+                a.driver,
+                session=self.session,
+                prefix=cfg.zenoh.prefix,
+                node=a.node,
+                command_timeout_s=a.gripper_timeout_s,
+            )
         planner = make_planner(cfg.planning.planner, cfg)
         cache = PairCache(model, cfg.ranking.seed, cfg.ranking.cache_pairs)
         self.pipeline = PlacePipeline(cfg, cache, planner, self.arm, self.gripper)
@@ -89,11 +103,14 @@ class Daemon:
             self.notifier.status(f"scoring and verifying {pair}")
             self._heartbeat = time.monotonic()
             self.pipeline.preload(pair)
-        self.worker = Worker(self.pipeline, cfg.service.queue_size, on_change=self.publish_status,
-                             on_reply=self._count_reply).start()
+        self.worker = Worker(
+            self.pipeline, cfg.service.queue_size, on_change=self.publish_status, on_reply=self._count_reply
+        ).start()
         self._publisher = self.session.declare_publisher(self.keys.status)
-        self._decls = [self.session.declare_queryable(self.keys.place, self._on_place),
-                       self.session.declare_subscriber(self.keys.stop, self._on_stop)]
+        self._decls = [
+            self.session.declare_queryable(self.keys.place, self._on_place),
+            self.session.declare_subscriber(self.keys.stop, self._on_stop),
+        ]
         self._token = self.session.liveliness().declare_token(self.keys.alive)
         self._state = "idle"
         self._heartbeat = time.monotonic()
@@ -155,9 +172,17 @@ class Daemon:
         with self._status_lock:
             state = self._state if self._state != "idle" or rid is None else "working"
             served = self._replies
-        return {"stamp_s": time.time(), "state": state, "stage": stage, "in_flight": rid, "queue_length": qlen,
-                "queue_size": self.config.service.queue_size, "served": served, "arm": arm,
-                "uptime_s": time.monotonic() - self._started}
+        return {
+            "stamp_s": time.time(),
+            "state": state,
+            "stage": stage,
+            "in_flight": rid,
+            "queue_length": qlen,
+            "queue_size": self.config.service.queue_size,
+            "served": served,
+            "arm": arm,
+            "uptime_s": time.monotonic() - self._started,
+        }
 
     def publish_status(self) -> None:
         if self._publisher is None:

@@ -23,7 +23,9 @@ class PayloadError(ValueError):
 
 
 def _reject_constant(token: str) -> Any:
-    raise PayloadError("non_finite", f"the payload holds {token}, which is not a finite number; JSON numbers must be finite")
+    raise PayloadError(
+        "non_finite", f"the payload holds {token}, which is not a finite number; JSON numbers must be finite"
+    )
 
 
 def _parse_float(text: str) -> float:
@@ -52,18 +54,23 @@ def loads(payload: bytes | str, allow_non_finite: bool = False) -> Any:
         try:
             text = bytes(payload).decode("utf-8")
         except UnicodeDecodeError as exc:
-            raise PayloadError("json", f"the payload is not UTF-8 text (byte {exc.start}); expected UTF-8 JSON") from exc
+            raise PayloadError(
+                "json", f"the payload is not UTF-8 text (byte {exc.start}); expected UTF-8 JSON"
+            ) from exc
     else:
         text = payload
     try:
         if allow_non_finite:
             return json.loads(text, object_pairs_hook=_no_duplicates)
-        return json.loads(text, parse_constant=_reject_constant, parse_float=_parse_float,
-                          object_pairs_hook=_no_duplicates)
+        return json.loads(
+            text, parse_constant=_reject_constant, parse_float=_parse_float, object_pairs_hook=_no_duplicates
+        )
     except PayloadError:
         raise
     except json.JSONDecodeError as exc:
-        raise PayloadError("json", f"the payload is not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from exc
+        raise PayloadError(
+            "json", f"the payload is not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from exc
     except RecursionError as exc:
         raise PayloadError("json", "the payload nests too deeply") from exc
 

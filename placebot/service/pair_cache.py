@@ -27,8 +27,9 @@ log = logging.getLogger(__name__)
 class PairCache:
     """Scored candidates of up to ``capacity`` pairs, by (object name, area key)."""
 
-    def __init__(self, model: PlacementModel, seed: int = 0, capacity: int = 16,
-                 feature_config: FeatureConfig | None = None) -> None:
+    def __init__(
+        self, model: PlacementModel, seed: int = 0, capacity: int = 16, feature_config: FeatureConfig | None = None
+    ) -> None:
         if isinstance(capacity, bool) or not isinstance(capacity, int) or capacity < 1:
             raise ServiceError(f"PairCache.capacity must be an integer >= 1, got {capacity!r}")
         self.model, self.seed, self.capacity = model, int(seed), capacity

@@ -43,17 +43,25 @@ ABORT_MESSAGES = {"stopped": "a stop arrived", "shutting_down": "the daemon is s
 class PlacePipeline:
     """The stages over one configuration, model cache, planner and arm (either may be None)."""
 
-    def __init__(self, config: DaemonConfig, cache: PairCache, planner: Planner | None = None,
-                 arm: Arm | None = None, gripper: Gripper | None = None,
-                 stability: StabilityConfig | None = None) -> None:
+    def __init__(
+        self,
+        config: DaemonConfig,
+        cache: PairCache,
+        planner: Planner | None = None,
+        arm: Arm | None = None,
+        gripper: Gripper | None = None,
+        stability: StabilityConfig | None = None,
+    ) -> None:
         self.config, self.cache, self.planner, self.arm, self.gripper = config, cache, planner, arm, gripper
         self.stability = stability or StabilityConfig()
         self._areas: dict[str, Shape] = {}
         self.limits = RequestLimits(
-            objects=OBJECT_NAMES, areas=config.area_names,
+            objects=OBJECT_NAMES,
+            areas=config.area_names,
             grasps={name: get_shape(name, "object").grasp_names for name in OBJECT_NAMES},
             max_bytes=config.service.max_request_bytes,
-            max_top_k=config.ranking.max_top_k, default_top_k=config.ranking.default_top_k,
+            max_top_k=config.ranking.max_top_k,
+            default_top_k=config.ranking.default_top_k,
             default_verify=config.verify.default,
         )
 
@@ -67,19 +75,30 @@ class PlacePipeline:
     def admit(self, req: PlaceRequest) -> None:
         """Refuse at once what cannot be done: planning without a planner, execution without an arm."""
         if req.plan and not req.execute and self.planner is None:
-            raise RequestError("planning_unavailable", 'plan was asked but no motion planner is configured '
-                                                       '(planning.planner = "none")', req.request_id)
+            raise RequestError(
+                "planning_unavailable",
+                'plan was asked but no motion planner is configured (planning.planner = "none")',
+                req.request_id,
+            )
         if not req.execute:
             return
         if self.arm is None:
-            raise RequestError("no_arm", 'execute was asked but no arm is configured (arm.driver = "none"); '
-                                         "send execute: false to rank and verify only", req.request_id)
+            raise RequestError(
+                "no_arm",
+                'execute was asked but no arm is configured (arm.driver = "none"); '
+                "send execute: false to rank and verify only",
+                req.request_id,
+            )
         if not self.arm.is_alive():
-            raise RequestError("no_arm", "execute was asked but the arm node is not alive (no liveliness token)",
-                               req.request_id)
+            raise RequestError(
+                "no_arm", "execute was asked but the arm node is not alive (no liveliness token)", req.request_id
+            )
         if self.planner is None:
-            raise RequestError("planning_unavailable", 'execute was asked but no motion planner is configured '
-                                                       '(planning.planner = "none")', req.request_id)
+            raise RequestError(
+                "planning_unavailable",
+                'execute was asked but no motion planner is configured (planning.planner = "none")',
+                req.request_id,
+            )
 
     @staticmethod
     def grasps(obj: Shape, req: PlaceRequest) -> tuple[Grasp, ...]:
@@ -115,11 +134,17 @@ class PlacePipeline:
         if self.config.verify.cache and k > 0 and len(scored):
             t = time.perf_counter()
             checks, _ = self.verify(obj, area, key, scored.top(k))
-            log.info("verified the top %d of %s in %.2f s: %d stable and preferred", len(checks), pair,
-                     time.perf_counter() - t, sum(v.valid for v in checks))
+            log.info(
+                "verified the top %d of %s in %.2f s: %d stable and preferred",
+                len(checks),
+                pair,
+                time.perf_counter() - t,
+                sum(v.valid for v in checks),
+            )
 
-    def verify(self, obj: Shape, area: Shape, area_key: str,
-               ranked: list[RankedPlacement]) -> tuple[list[Verification], int]:
+    def verify(
+        self, obj: Shape, area: Shape, area_key: str, ranked: list[RankedPlacement]
+    ) -> tuple[list[Verification], int]:
         """The verification of each of ``ranked``, in order, and how many came from the cache
         (``verify.cache``); the others are simulated now (in one batch) and kept."""
         memo = self.cache.verifications(obj.name, area_key) if self.config.verify.cache else {}
@@ -127,7 +152,9 @@ class PlacePipeline:
         fresh = dict(zip((r.candidate for r in todo), verify_stage(obj, area, todo, self.stability)))
         if self.config.verify.cache:
             memo.update(fresh)
-        return [memo[r.candidate] if r.candidate in memo else fresh[r.candidate] for r in ranked], len(ranked) - len(todo)
+        return [memo[r.candidate] if r.candidate in memo else fresh[r.candidate] for r in ranked], len(ranked) - len(
+            todo
+        )
 
     def run(
         self,
@@ -150,9 +177,23 @@ class PlacePipeline:
         finally:
             on_stage(None)
 
-    def _verify_and_plan(self, obj, area, area_key, T_base_area, ranked, q, grasps: tuple[Grasp, ...], pair: str,
-                         top_k: int, t_received: float, timings: dict[str, float | None],
-                         on_stage: Callable[[str | None], None], checkpoint: Callable[[], None], cached: list[int]):
+    def _verify_and_plan(
+        self,
+        obj,
+        area,
+        area_key,
+        T_base_area,
+        ranked,
+        q,
+        grasps: tuple[Grasp, ...],
+        pair: str,
+        top_k: int,
+        t_received: float,
+        timings: dict[str, float | None],
+        on_stage: Callable[[str | None], None],
+        checkpoint: Callable[[], None],
+        cached: list[int],
+    ):
         """Verify ``verify.batch`` placements at a time in rank order and plan the verified ones
         of each batch, until one plans: (checks, chosen index, motion, plan attempts)."""
         batch, max_attempts = self.config.verify.batch, self.config.planning.max_attempts
@@ -162,7 +203,7 @@ class PlacePipeline:
         for s in range(0, len(ranked), batch):
             on_stage("verify")
             t = time.perf_counter()
-            checks[s:s + batch], n = self.verify(obj, area, area_key, ranked[s:s + batch])
+            checks[s : s + batch], n = self.verify(obj, area, area_key, ranked[s : s + batch])
             cached[0] += n
             timings["verify_s"] += time.perf_counter() - t
             checkpoint()
@@ -175,8 +216,9 @@ class PlacePipeline:
             on_stage("plan")
             t = time.perf_counter()
             try:
-                i, motion, n = plan_stage(self.planner, q, obj, area, T_base_area, ranked, valid,
-                                          max_attempts - attempts, grasps, checkpoint)
+                i, motion, n = plan_stage(
+                    self.planner, q, obj, area, T_base_area, ranked, valid, max_attempts - attempts, grasps, checkpoint
+                )
                 timings["plan_s"] += time.perf_counter() - t
                 return checks, i, motion, attempts + n
             except RequestError as exc:
@@ -188,12 +230,23 @@ class PlacePipeline:
             if attempts >= max_attempts:
                 break
         if not any_valid:
-            raise RequestError("no_placement", f"none of the top {top_k} placements of {pair} is stable and preferred "
-                                               f"in simulation; ask for a larger top_k (at most {self.limits.max_top_k})")
-        raise RequestError("planning_failed", f"no placement could be planned ({attempts} tried): " + "; ".join(reasons))
+            raise RequestError(
+                "no_placement",
+                f"none of the top {top_k} placements of {pair} is stable and preferred "
+                f"in simulation; ask for a larger top_k (at most {self.limits.max_top_k})",
+            )
+        raise RequestError(
+            "planning_failed", f"no placement could be planned ({attempts} tried): " + "; ".join(reasons)
+        )
 
-    def _run(self, req: PlaceRequest, t_received: float, abort: Callable[[], str | None],
-             on_stage: Callable[[str | None], None], timings: dict[str, float | None]) -> dict[str, Any]:
+    def _run(
+        self,
+        req: PlaceRequest,
+        t_received: float,
+        abort: Callable[[], str | None],
+        on_stage: Callable[[str | None], None],
+        timings: dict[str, float | None],
+    ) -> dict[str, Any]:
         def checkpoint() -> None:
             why = abort()
             if why is not None:
@@ -229,24 +282,55 @@ class PlacePipeline:
         execution = plan_reply = None
         if req.plan:
             if not lazy and not order:
-                raise RequestError("no_placement", f"none of the top {req.top_k} placements of {scored.pair} is stable "
-                                                   f"and preferred in simulation; ask for a larger top_k (at most "
-                                                   f"{self.limits.max_top_k})")
+                raise RequestError(
+                    "no_placement",
+                    f"none of the top {req.top_k} placements of {scored.pair} is stable "
+                    f"and preferred in simulation; ask for a larger top_k (at most "
+                    f"{self.limits.max_top_k})",
+                )
             assert self.planner is not None
             grasps = self.grasps(obj, req)
             q, q_from = self.start_joints(req)
             if lazy:
-                checks, chosen_i, motion, attempts = self._verify_and_plan(obj, area, area_key, T_base_area, ranked, q,
-                                                                           grasps, scored.pair, req.top_k, t_received,
-                                                                           timings, on_stage, checkpoint, cached)
+                checks, chosen_i, motion, attempts = self._verify_and_plan(
+                    obj,
+                    area,
+                    area_key,
+                    T_base_area,
+                    ranked,
+                    q,
+                    grasps,
+                    scored.pair,
+                    req.top_k,
+                    t_received,
+                    timings,
+                    on_stage,
+                    checkpoint,
+                    cached,
+                )
             else:
                 on_stage("plan")
                 t = time.perf_counter()
-                chosen_i, motion, attempts = plan_stage(self.planner, q, obj, area, T_base_area, ranked, order,
-                                                        self.config.planning.max_attempts, grasps, checkpoint)
+                chosen_i, motion, attempts = plan_stage(
+                    self.planner,
+                    q,
+                    obj,
+                    area,
+                    T_base_area,
+                    ranked,
+                    order,
+                    self.config.planning.max_attempts,
+                    grasps,
+                    checkpoint,
+                )
                 timings["plan_s"] = time.perf_counter() - t
-            plan_reply = {"grasp": motion.grasp, "plan_attempts": attempts, "q_start_from": q_from,
-                          "q_start_rad": np.asarray(q, dtype=float).tolist(), "summary": motion.summary}
+            plan_reply = {
+                "grasp": motion.grasp,
+                "plan_attempts": attempts,
+                "q_start_from": q_from,
+                "q_start_rad": np.asarray(q, dtype=float).tolist(),
+                "summary": motion.summary,
+            }
             checkpoint()
         if req.execute:
             assert self.arm is not None
@@ -283,10 +367,21 @@ class PlacePipeline:
             outcome = "verified" if chosen is not None else "no_verified_placement"
         timings["total_s"] = time.perf_counter() - t_received
         return {
-            "request_id": req.request_id, "object": req.object, "area": req.area,
+            "request_id": req.request_id,
+            "object": req.object,
+            "area": req.area,
             "T_base_area": np.asarray(T_base_area).tolist(),
-            "ranking": {"method": scored.method, "scored_by": scored.scored_by, "num_candidates": len(scored),
-                        "cached": pair_cached, "verified_from_cache": cached[0]},
-            "candidates": rows, "chosen": chosen, "outcome": outcome, "plan": plan_reply, "execution": execution,
+            "ranking": {
+                "method": scored.method,
+                "scored_by": scored.scored_by,
+                "num_candidates": len(scored),
+                "cached": pair_cached,
+                "verified_from_cache": cached[0],
+            },
+            "candidates": rows,
+            "chosen": chosen,
+            "outcome": outcome,
+            "plan": plan_reply,
+            "execution": execution,
             "timings_s": timings,
         }

@@ -101,7 +101,9 @@ def _load_builtin(name: str | None = None) -> None:
 def register_planner(name: str, factory: Callable[[Any], Planner]) -> None:
     """Make ``factory(config) -> Planner`` available as ``planning.planner = name``."""
     if name == "none" or ":" in name:
-        raise ServiceConfigError(f"a planner cannot be registered as {name!r} ('none' and 'module:attribute' are reserved)")
+        raise ServiceConfigError(
+            f"a planner cannot be registered as {name!r} ('none' and 'module:attribute' are reserved)"
+        )
     _PLANNERS[name] = factory
 
 

@@ -38,16 +38,16 @@ from placebot.service.json_payload import PayloadError, loads
 ERROR_CODES: dict[str, str] = {
     "bad_json": "the payload is not UTF-8 JSON",
     "bad_request": "not a JSON object, a missing, unknown or repeated field, or a field of the wrong type or out of "
-                   "range (the message names the field and what it accepts)",
+    "range (the message names the field and what it accepts)",
     "unknown_object": "the object is not one the daemon knows (the message lists them)",
     "unknown_area": "the area is not a configured placing area (the message lists them)",
-    "unknown_grasp": "the grasp is not one of the object's grasps, nor \"any\" (the message lists them)",
+    "unknown_grasp": 'the grasp is not one of the object\'s grasps, nor "any" (the message lists them)',
     "non_finite": "a number is NaN or infinite (the message names the field)",
     "bad_pose": "T_base_area is not a rigid 4x4 transform",
     "payload_too_large": "the payload is longer than service.max_request_bytes",
     "busy": "the queue is full (service.queue_size requests already wait); try again later",
-    "no_arm": "execute was asked but no arm is configured (arm.driver = \"none\") or its node is not alive",
-    "planning_unavailable": "execute was asked but no motion planner is configured (planning.planner = \"none\")",
+    "no_arm": 'execute was asked but no arm is configured (arm.driver = "none") or its node is not alive',
+    "planning_unavailable": 'execute was asked but no motion planner is configured (planning.planner = "none")',
     "no_placement": "execute or plan was asked but none of the top_k placements passed verification",
     "planning_failed": "no verified placement could be planned (the message gives each attempt's reason)",
     "execution_failed": "the arm or gripper rejected or failed a step, or it overran or ended off target",
@@ -58,8 +58,18 @@ ERROR_CODES: dict[str, str] = {
 }
 MAX_EXCLUDED = 1000
 """At most this many candidates may be excluded by one request."""
-REQUEST_FIELDS: tuple[str, ...] = ("request_id", "object", "area", "top_k", "verify", "execute", "plan", "grasp",
-                                   "T_base_area", "exclude_candidates")
+REQUEST_FIELDS: tuple[str, ...] = (
+    "request_id",
+    "object",
+    "area",
+    "top_k",
+    "verify",
+    "execute",
+    "plan",
+    "grasp",
+    "T_base_area",
+    "exclude_candidates",
+)
 ANY_GRASP = "any"
 """The ``grasp`` of a request that lets the planner choose (plan only)."""
 MAX_REQUEST_ID_CHARS = 128
@@ -101,9 +111,15 @@ class PlaceRequest:
     """The grasp the object is held in (None: its own), or :data:`ANY_GRASP`."""
 
     def to_json(self) -> dict[str, Any]:
-        out: dict[str, Any] = {"request_id": self.request_id, "object": self.object, "area": self.area,
-                               "top_k": self.top_k, "verify": self.verify, "execute": self.execute,
-                               "plan": self.plan}
+        out: dict[str, Any] = {
+            "request_id": self.request_id,
+            "object": self.object,
+            "area": self.area,
+            "top_k": self.top_k,
+            "verify": self.verify,
+            "execute": self.execute,
+            "plan": self.plan,
+        }
         if self.grasp is not None:
             out["grasp"] = self.grasp
         if self.T_base_area is not None:
@@ -113,7 +129,9 @@ class PlaceRequest:
         return out
 
 
-def error_reply(code: str, message: str, request_id: str | None = None, timings_s: dict | None = None) -> dict[str, Any]:
+def error_reply(
+    code: str, message: str, request_id: str | None = None, timings_s: dict | None = None
+) -> dict[str, Any]:
     """The error reply of :data:`ERROR_CODES` ``code``."""
     if code not in ERROR_CODES:
         raise ValueError(f"unknown error code {code!r}; valid: {choices(ERROR_CODES)}")
@@ -124,8 +142,15 @@ def error_reply(code: str, message: str, request_id: str | None = None, timings_
 
 
 def _type_name(v: object) -> str:
-    return {dict: "an object", list: "an array", str: "a string", bool: "a boolean", int: "an integer",
-            float: "a number", type(None): "null"}.get(type(v), type(v).__name__)
+    return {
+        dict: "an object",
+        list: "an array",
+        str: "a string",
+        bool: "a boolean",
+        int: "an integer",
+        float: "a number",
+        type(None): "null",
+    }.get(type(v), type(v).__name__)
 
 
 def _has_non_finite(v: object) -> bool:
@@ -142,10 +167,14 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
     """Validate a place request's payload; raise :class:`RequestError` with its code."""
     data = b"" if payload is None else bytes(payload)
     if len(data) > limits.max_bytes:
-        raise RequestError("payload_too_large", f"the request is {len(data)} bytes; the limit is {limits.max_bytes} bytes")
+        raise RequestError(
+            "payload_too_large", f"the request is {len(data)} bytes; the limit is {limits.max_bytes} bytes"
+        )
     if not data.strip():
-        raise RequestError("bad_json", "the request is empty; expected a JSON object such as "
-                                       '{"object": "martini", "area": "stemware-holder"}')
+        raise RequestError(
+            "bad_json",
+            'the request is empty; expected a JSON object such as {"object": "martini", "area": "stemware-holder"}',
+        )
     try:
         d = loads(data, allow_non_finite=True)
     except PayloadError as exc:
@@ -155,8 +184,11 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
     rid = d.get("request_id")
     if "request_id" in d:
         if not isinstance(rid, str) or not 1 <= len(rid) <= MAX_REQUEST_ID_CHARS or not rid.isprintable():
-            raise RequestError("bad_request", f"request_id must be a string of 1 to {MAX_REQUEST_ID_CHARS} printable "
-                                              f"characters, got {_type_name(rid)} {str(rid)[:40]!r}")
+            raise RequestError(
+                "bad_request",
+                f"request_id must be a string of 1 to {MAX_REQUEST_ID_CHARS} printable "
+                f"characters, got {_type_name(rid)} {str(rid)[:40]!r}",
+            )
     else:
         rid = f"auto-{next(_auto_ids)}"
 
@@ -180,7 +212,9 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
         raise bad("unknown_area", f"unknown area {d['area']!r}; configured areas: {choices(limits.areas)}")
     top_k = d.get("top_k", limits.default_top_k)
     if isinstance(top_k, bool) or not isinstance(top_k, int) or not 1 <= top_k <= limits.max_top_k:
-        raise bad("bad_request", f"top_k must be an integer in [1, {limits.max_top_k}], got {_type_name(top_k)} {top_k!r}")
+        raise bad(
+            "bad_request", f"top_k must be an integer in [1, {limits.max_top_k}], got {_type_name(top_k)} {top_k!r}"
+        )
     flags = {}
     for k, default in (("verify", limits.default_verify), ("execute", False), ("plan", None)):
         v = d.get(k, default)
@@ -188,41 +222,68 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
             raise bad("bad_request", f"{k} must be true or false, got {_type_name(v)} {v!r}")
         flags[k] = v
     if flags["plan"] is False and flags["execute"]:
-        raise bad("bad_request", "plan false with execute true: an executed placement is always planned; "
-                                 "leave plan out or set it true")
+        raise bad(
+            "bad_request",
+            "plan false with execute true: an executed placement is always planned; leave plan out or set it true",
+        )
     flags["plan"] = bool(flags["plan"]) or flags["execute"]
     grasp = d.get("grasp")
     if grasp is not None:
         if not isinstance(grasp, str) or not grasp:
-            raise bad("bad_request", f"grasp must be a grasp's name or {ANY_GRASP!r}, got {_type_name(grasp)} "
-                                     f"{str(grasp)[:40]!r}")
+            raise bad(
+                "bad_request",
+                f"grasp must be a grasp's name or {ANY_GRASP!r}, got {_type_name(grasp)} {str(grasp)[:40]!r}",
+            )
         names = None if limits.grasps is None else limits.grasps.get(d["object"], ())
         if names is not None and grasp != ANY_GRASP and grasp not in names:
-            raise bad("unknown_grasp", f"object {d['object']!r} has no grasp {grasp!r}; valid: {ANY_GRASP!r} (plan "
-                                       f"only), {choices(names)}")
+            raise bad(
+                "unknown_grasp",
+                f"object {d['object']!r} has no grasp {grasp!r}; valid: {ANY_GRASP!r} (plan only), {choices(names)}",
+            )
         if grasp == ANY_GRASP and flags["execute"]:
-            raise bad("bad_request", f"grasp {ANY_GRASP!r} cannot be executed: the daemon places the object in the "
-                                     "grasp it is held in and cannot regrasp; name that grasp, or send "
-                                     '"plan": true, "execute": false to learn which grasp to hand it over in')
+            raise bad(
+                "bad_request",
+                f"grasp {ANY_GRASP!r} cannot be executed: the daemon places the object in the "
+                "grasp it is held in and cannot regrasp; name that grasp, or send "
+                '"plan": true, "execute": false to learn which grasp to hand it over in',
+            )
         if grasp == ANY_GRASP and not flags["plan"]:
-            raise bad("bad_request", f"grasp {ANY_GRASP!r} asks the planner to choose: send it with \"plan\": true")
+            raise bad("bad_request", f'grasp {ANY_GRASP!r} asks the planner to choose: send it with "plan": true')
     T = None
     if d.get("T_base_area") is not None:
         T = d["T_base_area"]
-        if (not isinstance(T, list) or len(T) != 4
-                or not all(isinstance(r, list) and len(r) == 4 for r in T)
-                or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for r in T for x in r)):
+        if (
+            not isinstance(T, list)
+            or len(T) != 4
+            or not all(isinstance(r, list) and len(r) == 4 for r in T)
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for r in T for x in r)
+        ):
             raise bad("bad_request", "T_base_area must be a 4x4 array of numbers (row-major nested lists)")
         try:
             T = validate_pose(T, "T_base_area")
         except PoseError as exc:
             raise bad("bad_pose", str(exc)) from exc
     excl = d.get("exclude_candidates", [])
-    if (not isinstance(excl, list) or len(excl) > MAX_EXCLUDED
-            or not all(isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in excl)
-            or len(set(excl)) != len(excl)):
-        raise bad("bad_request", f"exclude_candidates must be a list of at most {MAX_EXCLUDED} distinct candidate "
-                                 f"indices (integers >= 0), got {_type_name(excl)} {str(excl)[:80]}")
-    return PlaceRequest(request_id=rid, object=d["object"], area=d["area"], top_k=top_k, verify=flags["verify"],
-                        execute=flags["execute"], T_base_area=T, exclude_candidates=tuple(excl),
-                        plan=flags["plan"], grasp=grasp)
+    if (
+        not isinstance(excl, list)
+        or len(excl) > MAX_EXCLUDED
+        or not all(isinstance(i, int) and not isinstance(i, bool) and i >= 0 for i in excl)
+        or len(set(excl)) != len(excl)
+    ):
+        raise bad(
+            "bad_request",
+            f"exclude_candidates must be a list of at most {MAX_EXCLUDED} distinct candidate "
+            f"indices (integers >= 0), got {_type_name(excl)} {str(excl)[:80]}",
+        )
+    return PlaceRequest(
+        request_id=rid,
+        object=d["object"],
+        area=d["area"],
+        top_k=top_k,
+        verify=flags["verify"],
+        execute=flags["execute"],
+        T_base_area=T,
+        exclude_candidates=tuple(excl),
+        plan=flags["plan"],
+        grasp=grasp,
+    )

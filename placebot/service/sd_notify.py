@@ -27,8 +27,10 @@ def _address(path: str) -> str | bytes:
         return b"\0" + path[1:].encode("utf-8")
     if path.startswith("/"):
         return path
-    raise NotifyError(f"NOTIFY_SOCKET {path!r} is neither an absolute path nor an abstract socket ('@name'); "
-                      "accepted: '/run/...' or '@...'")
+    raise NotifyError(
+        f"NOTIFY_SOCKET {path!r} is neither an absolute path nor an abstract socket ('@name'); "
+        "accepted: '/run/...' or '@...'"
+    )
 
 
 class Notifier:

@@ -28,9 +28,13 @@ class Worker:
     ``on_change()`` is called whenever the queue, the request in flight or its stage changes,
     and ``on_reply(job, reply)`` after every reply."""
 
-    def __init__(self, pipeline: PlacePipeline, queue_size: int,
-                 on_change: Callable[[], None] = lambda: None,
-                 on_reply: Callable[[Job, dict], None] = lambda job, reply: None) -> None:
+    def __init__(
+        self,
+        pipeline: PlacePipeline,
+        queue_size: int,
+        on_change: Callable[[], None] = lambda: None,
+        on_reply: Callable[[Job, dict], None] = lambda job, reply: None,
+    ) -> None:
         self.pipeline = pipeline
         self.queue_size = queue_size
         self._queue: queue.Queue[Job] = queue.Queue(maxsize=queue_size)
@@ -86,15 +90,19 @@ class Worker:
         """Queue ``job`` or raise ``RequestError`` (``busy``, ``shutting_down``)."""
         with self._lock:
             if self._shutting_down:
-                raise RequestError("shutting_down", "the daemon is shutting down and takes no new requests",
-                                   job.request_id)
+                raise RequestError(
+                    "shutting_down", "the daemon is shutting down and takes no new requests", job.request_id
+                )
             job.stop_generation = self._stop_generation
             try:
                 self._queue.put_nowait(job)
             except queue.Full:
                 busy = self._in_flight.request_id if self._in_flight is not None else "another request"
-                raise RequestError("busy", f"the queue is full: {self.queue_size} request(s) wait behind {busy}; "
-                                           "try again later", job.request_id) from None
+                raise RequestError(
+                    "busy",
+                    f"the queue is full: {self.queue_size} request(s) wait behind {busy}; try again later",
+                    job.request_id,
+                ) from None
         self._on_change()
 
     def _drain(self, code: str, message: str) -> int:
@@ -127,9 +135,13 @@ class Worker:
             with self._lock:
                 job = self._in_flight
             if job is not None:
-                log.warning("request %s did not end within %.1f s of shutdown; answering it now", job.request_id, grace_s)
-                self._reply(job, error_reply("shutting_down", "the daemon shut down before the request finished",
-                                             job.request_id))
+                log.warning(
+                    "request %s did not end within %.1f s of shutdown; answering it now", job.request_id, grace_s
+                )
+                self._reply(
+                    job,
+                    error_reply("shutting_down", "the daemon shut down before the request finished", job.request_id),
+                )
         self._closed.set()
         self._thread.join(timeout=1.0)
 
@@ -166,6 +178,10 @@ class Worker:
         except Exception as exc:  # a bug must cost one request, never the daemon
             log.exception("request %s failed", rid)
             payload = error_reply("internal", f"{type(exc).__name__}: {exc}", rid)
-        log.info("request %s: %s in %.3f s", rid, payload.get("outcome") or payload["error"]["code"],
-                 time.perf_counter() - t0)
+        log.info(
+            "request %s: %s in %.3f s",
+            rid,
+            payload.get("outcome") or payload["error"]["code"],
+            time.perf_counter() - t0,
+        )
         self._reply(job, payload)

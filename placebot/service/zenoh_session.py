@@ -32,8 +32,10 @@ def open_session(settings: ZenohSettings) -> Any:
     try:
         session = zenoh.open(zenoh_config(settings))
     except Exception as exc:  # zenoh.ZError and the like carry the reason in their text
-        raise ServiceError(f"cannot open a Zenoh session listening on {list(settings.listen)} and connecting to "
-                           f"{list(settings.connect)}: {exc}") from exc
+        raise ServiceError(
+            f"cannot open a Zenoh session listening on {list(settings.listen)} and connecting to "
+            f"{list(settings.connect)}: {exc}"
+        ) from exc
     log.info("zenoh session %s: listen %s, connect %s", session.zid(), list(settings.listen), list(settings.connect))
     return session
 

@@ -25,7 +25,9 @@ def export_shape(shape: Shape, out: str | Path) -> list[Path]:
     for k, part in enumerate(shape.parts):
         mesh = trimesh.Trimesh(part.vertices, part.faces, process=False)
         written.append(
-            write_text_atomic(d / f"{shape.name}_part_{k:02d}.obj", _obj_text(mesh, f"{shape.name}: convex part {k} {part.name}"))
+            write_text_atomic(
+                d / f"{shape.name}_part_{k:02d}.obj", _obj_text(mesh, f"{shape.name}: convex part {k} {part.name}")
+            )
         )
     doc = shape.to_json()
     doc["files"] = {"surface": f"{shape.name}.obj", "parts": [p.name for p in written[1:]]}

@@ -82,12 +82,15 @@ class GraspFamily:
         if self.tilt_axis not in TILT_AXES:
             raise ShapeError(f"GraspFamily.tilt_axis {self.tilt_axis!r} is unknown; valid: 'x', 'y'")
         if not (math.isfinite(self.clearance_m) and 0.0 < self.clearance_m < MAX_GRIPPER_OPENING_M):
-            raise ShapeError(f"GraspFamily.clearance_m must be in (0, {MAX_GRIPPER_OPENING_M}) m, "
-                             f"got {self.clearance_m!r}")
+            raise ShapeError(
+                f"GraspFamily.clearance_m must be in (0, {MAX_GRIPPER_OPENING_M}) m, got {self.clearance_m!r}"
+            )
         tip = FINGER_PATCH_Z_M[1]
         if not (math.isfinite(self.back_off_m) and 0.0 <= self.back_off_m < tip - FINGER_PATCH_Z_M[0]):
-            raise ShapeError(f"GraspFamily.back_off_m must be in [0, {tip - FINGER_PATCH_Z_M[0]:.2f}) m (the fingers' "
-                             f"length), got {self.back_off_m!r}")
+            raise ShapeError(
+                f"GraspFamily.back_off_m must be in [0, {tip - FINGER_PATCH_Z_M[0]:.2f}) m (the fingers' "
+                f"length), got {self.back_off_m!r}"
+            )
 
 
 def _rot(axis: str, deg: float) -> np.ndarray:
@@ -110,7 +113,9 @@ def _planes(part: ConvexPart) -> tuple[np.ndarray, np.ndarray]:
     return n, np.einsum("ij,ij->i", n, v[f[:, 0]])
 
 
-def line_intervals(parts: Sequence[ConvexPart], origins: np.ndarray, direction: np.ndarray) -> list[list[tuple[float, float]]]:
+def line_intervals(
+    parts: Sequence[ConvexPart], origins: np.ndarray, direction: np.ndarray
+) -> list[list[tuple[float, float]]]:
     """Per line ``origins[i] + s * direction`` ((L,3), unit ``direction`` (3,)): the merged
     intervals of ``s`` [m] in which it runs inside ``parts``, in order."""
     per_line: list[list[tuple[float, float]]] = [[] for _ in range(len(origins))]
@@ -137,8 +142,9 @@ def line_intervals(parts: Sequence[ConvexPart], origins: np.ndarray, direction: 
     return out
 
 
-def pinched_extent(intervals: list[list[tuple[float, float]]], finger_thickness_m: float,
-                   clearance_m: float) -> tuple[float, float] | None:
+def pinched_extent(
+    intervals: list[list[tuple[float, float]]], finger_thickness_m: float, clearance_m: float
+) -> tuple[float, float] | None:
     """The material between the fingers: the intervals of the lines that cross the plane
     midway between the fingers (s = 0), grown by every interval of any line that overlaps them
     or lies under a finger plate (within ``clearance_m / 2 + finger_thickness_m`` [m] of their
@@ -165,8 +171,11 @@ def hits_gripper_body(parts: Sequence[ConvexPart], T_object_tcp: np.ndarray) -> 
     R, t = T[:3, :3], T[:3, 3]
     for lo, hi in GRIPPER_BODY_TCP_M:
         lo_a, hi_a = np.array(lo) - BODY_MARGIN_M, np.array(hi) + BODY_MARGIN_M
-        corners = np.array([[x, y, z] for x in (lo_a[0], hi_a[0]) for y in (lo_a[1], hi_a[1])
-                            for z in (lo_a[2], hi_a[2])]) @ R.T + t
+        corners = (
+            np.array([[x, y, z] for x in (lo_a[0], hi_a[0]) for y in (lo_a[1], hi_a[1]) for z in (lo_a[2], hi_a[2])])
+            @ R.T
+            + t
+        )
         for part in parts:
             v = (part.vertices - t) @ R  # the part's vertices in the tool's frame
             if np.any(np.all((v >= lo_a) & (v <= hi_a), axis=1)):
@@ -177,7 +186,9 @@ def hits_gripper_body(parts: Sequence[ConvexPart], T_object_tcp: np.ndarray) -> 
     return False
 
 
-def measured_grasp(parts: Sequence[ConvexPart], T_object_tcp: np.ndarray, name: str, clearance_m: float) -> Grasp | None:
+def measured_grasp(
+    parts: Sequence[ConvexPart], T_object_tcp: np.ndarray, name: str, clearance_m: float
+) -> Grasp | None:
     """The grasp at ``T_object_tcp`` (4,4) with the opening its finger patch needs (see the
     module), the tcp centred between the fingers; None when it needs more than the gripper
     opens, or the fingers would close on nothing."""
@@ -217,8 +228,10 @@ def grasp_set(parts: Sequence[ConvexPart], own: Grasp, families: Sequence[GraspF
     if first is not None:
         measured = measured_grasp(parts, own.T_object_tcp, own.name, first.clearance_m)
         if measured is None:
-            raise ShapeError(f"grasp {own.name!r} does not fit the gripper: the fingers would miss the object, or it "
-                             f"needs more than {MAX_GRIPPER_OPENING_M} m, or it puts the object into the gripper's body")
+            raise ShapeError(
+                f"grasp {own.name!r} does not fit the gripper: the fingers would miss the object, or it "
+                f"needs more than {MAX_GRIPPER_OPENING_M} m, or it puts the object into the gripper's body"
+            )
         own = measured
     out = [own]
     for fam in families:

@@ -54,9 +54,7 @@ def families() -> dict[str, ShapeFamily]:
     """All families, objects first, in the spec's order."""
     _load_all()
     order = OBJECT_NAMES + AREA_NAMES
-    return {n: _FAMILIES[n] for n in order if n in _FAMILIES} | {
-        n: f for n, f in _FAMILIES.items() if n not in order
-    }
+    return {n: _FAMILIES[n] for n in order if n in _FAMILIES} | {n: f for n, f in _FAMILIES.items() if n not in order}
 
 
 def names(kind: Kind | None = None) -> tuple[str, ...]:

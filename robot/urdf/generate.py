@@ -29,8 +29,15 @@ HERE = Path(__file__).resolve().parent
 
 # Approximate link masses [kg] (the arm weighs about 28 kg; the split is an estimate, not a
 # published figure) and joint efforts [N m] (not published; used by simulation only).
-ARM_LINK_MASSES_KG = {"base_link": 7.0, "link_1": 6.5, "link_2": 5.5, "link_3": 3.5, "link_4": 2.5,
-                      "link_5": 1.2, "link_6": 0.3}
+ARM_LINK_MASSES_KG = {
+    "base_link": 7.0,
+    "link_1": 6.5,
+    "link_2": 5.5,
+    "link_3": 3.5,
+    "link_4": 2.5,
+    "link_5": 1.2,
+    "link_6": 0.3,
+}
 ARM_EFFORT_NM = (150.0, 150.0, 75.0, 25.0, 25.0, 15.0)
 
 # The gripper (a parallel-plate gripper opening up to 5 cm; dimensions and masses are estimates).
@@ -90,11 +97,15 @@ def box(size_m: tuple[float, float, float], center_m: tuple[float, float, float]
 # 0.1 m-diameter links sized to the real arm.
 ARM_GEOMETRY: dict[str, tuple[Prim, ...]] = {
     "base_link": (cylinder(0.10, (0, 0, 0), (0, 0, 0.16)),),
-    "link_1": (cylinder(0.08, (0, 0, 0.165), (0, 0, 0.30)),  # turret column
-               cylinder(0.085, (0.075, -0.09, 0.335), (0.075, 0.09, 0.335))),  # shoulder housing, along J2
+    "link_1": (
+        cylinder(0.08, (0, 0, 0.165), (0, 0, 0.30)),  # turret column
+        cylinder(0.085, (0.075, -0.09, 0.335), (0.075, 0.09, 0.335)),
+    ),  # shoulder housing, along J2
     "link_2": (cylinder(0.06, (0, 0, 0), (0.365, 0, 0)),),  # upper arm, shoulder to elbow
-    "link_3": (cylinder(0.07, (0, 0, -0.07), (0, 0, 0.07)),  # elbow housing, along J3
-               cylinder(0.06, (0.09, -0.07, 0), (0.09, 0.14, 0))),  # forearm root, along J4
+    "link_3": (
+        cylinder(0.07, (0, 0, -0.07), (0, 0, 0.07)),  # elbow housing, along J3
+        cylinder(0.06, (0.09, -0.07, 0), (0.09, 0.14, 0)),
+    ),  # forearm root, along J4
     "link_4": (cylinder(0.05, (0, 0, 0.145), (0, 0, 0.33)),),  # forearm, to the wrist
     "link_5": (cylinder(0.045, (0, 0, -0.045), (0, 0, 0.045)),),  # wrist housing, along J5
     "link_6": (cylinder(0.04, (0, 0, 0.045), (0, 0, 0.08)),),  # flange rotor, along J6, to the flange
@@ -176,19 +187,32 @@ def inertial(prims: tuple[Prim, ...], mass_kg: float) -> tuple[np.ndarray, np.nd
 def _link(name: str, prims: tuple[Prim, ...], mass_kg: float, material: str) -> list[str]:
     com, I = inertial(prims, mass_kg)
     I = np.where(np.abs(I) < 1e-12, 0.0, I)
-    out = [f'  <link name="{name}">',
-           "    <inertial>",
-           f'      <origin xyz="{" ".join(_f(v, 9) for v in com)}" rpy="0.0 0.0 0.0"/>',
-           f'      <mass value="{_g(mass_kg)}"/>',
-           (f'      <inertia ixx="{_g(I[0, 0])}" ixy="{_g(I[0, 1])}" ixz="{_g(I[0, 2])}" '
-            f'iyy="{_g(I[1, 1])}" iyz="{_g(I[1, 2])}" izz="{_g(I[2, 2])}"/>'),
-           "    </inertial>"]
+    out = [
+        f'  <link name="{name}">',
+        "    <inertial>",
+        f'      <origin xyz="{" ".join(_f(v, 9) for v in com)}" rpy="0.0 0.0 0.0"/>',
+        f'      <mass value="{_g(mass_kg)}"/>',
+        (
+            f'      <inertia ixx="{_g(I[0, 0])}" ixy="{_g(I[0, 1])}" ixz="{_g(I[0, 2])}" '
+            f'iyy="{_g(I[1, 1])}" iyz="{_g(I[1, 2])}" izz="{_g(I[2, 2])}"/>'
+        ),
+        "    </inertial>",
+    ]
     for p in prims:
-        out += ["    <visual>", f"      {_prim_origin(p)}", f"      <geometry>{_geometry(p)}</geometry>",
-                f'      <material name="{material}"/>', "    </visual>"]
+        out += [
+            "    <visual>",
+            f"      {_prim_origin(p)}",
+            f"      <geometry>{_geometry(p)}</geometry>",
+            f'      <material name="{material}"/>',
+            "    </visual>",
+        ]
     for p in prims:
-        out += ["    <collision>", f"      {_prim_origin(p)}", f"      <geometry>{_geometry(p)}</geometry>",
-                "    </collision>"]
+        out += [
+            "    <collision>",
+            f"      {_prim_origin(p)}",
+            f"      <geometry>{_geometry(p)}</geometry>",
+            "    </collision>",
+        ]
     out.append("  </link>")
     return out
 
@@ -199,19 +223,32 @@ FRAME_LINK_MASS_KG = 0.001  # a frame link (tool0, tcp) weighs 1 g: without an <
 def _frame_link(name: str) -> list[str]:
     """A massless frame, as a link of 1 g (a tiny cube's inertia) that PyBullet keeps as it is."""
     i = _g(FRAME_LINK_MASS_KG * (2 * 0.01**2) / 12.0)
-    return [f'  <link name="{name}">', "    <inertial>", '      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>',
-            f'      <mass value="{_g(FRAME_LINK_MASS_KG)}"/>',
-            f'      <inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/>', "    </inertial>", "  </link>"]
+    return [
+        f'  <link name="{name}">',
+        "    <inertial>",
+        '      <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>',
+        f'      <mass value="{_g(FRAME_LINK_MASS_KG)}"/>',
+        f'      <inertia ixx="{i}" ixy="0" ixz="0" iyy="{i}" iyz="0" izz="{i}"/>',
+        "    </inertial>",
+        "  </link>",
+    ]
 
 
 def _fixed(name: str, parent: str, child: str, T: np.ndarray) -> list[str]:
-    return [f'  <joint name="{name}" type="fixed">', f"    {_origin(T)}", f'    <parent link="{parent}"/>',
-            f'    <child link="{child}"/>', "  </joint>"]
+    return [
+        f'  <joint name="{name}" type="fixed">',
+        f"    {_origin(T)}",
+        f'    <parent link="{parent}"/>',
+        f'    <child link="{child}"/>',
+        "  </joint>",
+    ]
 
 
-_MATERIALS = ['  <material name="viper_grey"><color rgba="0.85 0.85 0.82 1.0"/></material>',
-              '  <material name="gripper_dark"><color rgba="0.25 0.25 0.28 1.0"/></material>',
-              '  <material name="finger_steel"><color rgba="0.6 0.62 0.65 1.0"/></material>']
+_MATERIALS = [
+    '  <material name="viper_grey"><color rgba="0.85 0.85 0.82 1.0"/></material>',
+    '  <material name="gripper_dark"><color rgba="0.25 0.25 0.28 1.0"/></material>',
+    '  <material name="finger_steel"><color rgba="0.6 0.62 0.65 1.0"/></material>',
+]
 
 
 def joint_origins(table: DHTable = VIPER_S850_DH) -> list[np.ndarray]:
@@ -243,11 +280,18 @@ def _arm(limits: JointLimits, table: DHTable) -> list[str]:
     for i in range(6):
         child = links[i + 1]
         out += _link(child, ARM_GEOMETRY[child], ARM_LINK_MASSES_KG[child], "viper_grey")
-        out += [f'  <joint name="{limits.names[i]}" type="revolute">', f"    {_origin(origins[i])}",
-                f'    <parent link="{links[i]}"/>', f'    <child link="{child}"/>', '    <axis xyz="0 0 1"/>',
-                (f'    <limit lower="{_f(limits.lower[i])}" upper="{_f(limits.upper[i])}" '
-                 f'effort="{_g(ARM_EFFORT_NM[i])}" velocity="{_f(limits.velocity[i])}"/>'),
-                "  </joint>"]
+        out += [
+            f'  <joint name="{limits.names[i]}" type="revolute">',
+            f"    {_origin(origins[i])}",
+            f'    <parent link="{links[i]}"/>',
+            f'    <child link="{child}"/>',
+            '    <axis xyz="0 0 1"/>',
+            (
+                f'    <limit lower="{_f(limits.lower[i])}" upper="{_f(limits.upper[i])}" '
+                f'effort="{_g(ARM_EFFORT_NM[i])}" velocity="{_f(limits.velocity[i])}"/>'
+            ),
+            "  </joint>",
+        ]
     out += _frame_link("tool0")
     out += _fixed("flange", "link_6", "tool0", origins[6])
     return out
@@ -262,38 +306,51 @@ def _gripper(base: str = "gripper_base") -> list[str]:
     out += _fixed("tcp_joint", base, "tcp", tcp)
     for side, name in ((1, "left"), (-1, "right")):
         out += _link(f"finger_{name}", finger(side), FINGER_MASS_KG, "finger_steel")
-        out += [f'  <joint name="finger_{name}_joint" type="prismatic">',
-                '    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>', f'    <parent link="{base}"/>',
-                f'    <child link="finger_{name}"/>', f'    <axis xyz="0 {side} 0"/>',
-                (f'    <limit lower="0.0" upper="{_f(FINGER_TRAVEL_M)}" effort="{_g(FINGER_EFFORT_N)}" '
-                 f'velocity="{_f(FINGER_VELOCITY_M_S)}"/>'),
-                "  </joint>"]
+        out += [
+            f'  <joint name="finger_{name}_joint" type="prismatic">',
+            '    <origin xyz="0.0 0.0 0.0" rpy="0.0 0.0 0.0"/>',
+            f'    <parent link="{base}"/>',
+            f'    <child link="finger_{name}"/>',
+            f'    <axis xyz="0 {side} 0"/>',
+            (
+                f'    <limit lower="0.0" upper="{_f(FINGER_TRAVEL_M)}" effort="{_g(FINGER_EFFORT_N)}" '
+                f'velocity="{_f(FINGER_VELOCITY_M_S)}"/>'
+            ),
+            "  </joint>",
+        ]
     return out
 
 
 def _document(name: str, comment: str, body: list[str]) -> str:
-    head = ['<?xml version="1.0"?>',
-            f"<!-- {comment} Written by robot/urdf/generate.py; do not edit by hand. -->",
-            f'<robot name="{name}">']
+    head = [
+        '<?xml version="1.0"?>',
+        f"<!-- {comment} Written by robot/urdf/generate.py; do not edit by hand. -->",
+        f'<robot name="{name}">',
+    ]
     return "\n".join(head + _MATERIALS + body + ["</robot>"]) + "\n"
 
 
 def arm_urdf(limits: JointLimits = VIPER_S850_JOINT_LIMITS, table: DHTable = VIPER_S850_DH) -> str:
     """The arm alone: ``base_link`` .. ``link_6`` and the flange frame ``tool0``."""
-    return _document("viper_s850", "Adept Viper s850 from its DH table (controller joint convention).",
-                     _arm(limits, table))
+    return _document(
+        "viper_s850", "Adept Viper s850 from its DH table (controller joint convention).", _arm(limits, table)
+    )
 
 
 def gripper_urdf() -> str:
     """The parallel gripper alone: ``gripper_base`` (mounts on ``tool0``), ``tcp``, two fingers."""
-    return _document("parallel_gripper", "Parallel-plate gripper, opening 0..0.05 m, tcp 0.12 m out of the flange.",
-                     _gripper())
+    return _document(
+        "parallel_gripper", "Parallel-plate gripper, opening 0..0.05 m, tcp 0.12 m out of the flange.", _gripper()
+    )
 
 
 def arm_gripper_urdf(limits: JointLimits = VIPER_S850_JOINT_LIMITS, table: DHTable = VIPER_S850_DH) -> str:
     """The arm with the gripper fixed on its flange (``tool0`` = ``gripper_base``)."""
-    return _document("viper_s850_gripper", "Adept Viper s850 with the parallel gripper on its flange.",
-                     _arm(limits, table) + _fixed("gripper_mount", "tool0", "gripper_base", np.eye(4)) + _gripper())
+    return _document(
+        "viper_s850_gripper",
+        "Adept Viper s850 with the parallel gripper on its flange.",
+        _arm(limits, table) + _fixed("gripper_mount", "tool0", "gripper_base", np.eye(4)) + _gripper(),
+    )
 
 
 FILES = {"viper_s850.urdf": arm_urdf, "gripper.urdf": gripper_urdf, "viper_s850_gripper.urdf": arm_gripper_urdf}

@@ -34,8 +34,9 @@ class CellLayout:
     center_y_m: float = 0.0
 
     def __post_init__(self) -> None:
-        check_positive(self, "size_x_m", "size_y_m", "thickness_m", error=CollisionConfigError,
-                       what="a positive number of metres")
+        check_positive(
+            self, "size_x_m", "size_y_m", "thickness_m", error=CollisionConfigError, what="a positive number of metres"
+        )
         for name in ("center_x_m", "center_y_m"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):

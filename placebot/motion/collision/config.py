@@ -56,12 +56,23 @@ class CollisionConfig:
     cylinder_sides: int = 16
 
     def __post_init__(self) -> None:
-        check_nonnegative(self, "clearance_m", "finger_clearance_m", "self_clearance_m", "release_clearance_m", error=CollisionConfigError)
+        check_nonnegative(
+            self,
+            "clearance_m",
+            "finger_clearance_m",
+            "self_clearance_m",
+            "release_clearance_m",
+            error=CollisionConfigError,
+        )
         check_positive(self, "max_check_step_m", "max_check_joint_step_rad", error=CollisionConfigError)
         check_int(self, "cylinder_sides", 6, CollisionConfigError, 256)
         c = self.contact_clearance_m
-        if isinstance(c, bool) or not isinstance(c, (int, float)) or not math.isfinite(c) \
-                or not -MAX_PENETRATION_M <= c <= self.clearance_m:
+        if (
+            isinstance(c, bool)
+            or not isinstance(c, (int, float))
+            or not math.isfinite(c)
+            or not -MAX_PENETRATION_M <= c <= self.clearance_m
+        ):
             raise CollisionConfigError(
                 f"CollisionConfig.contact_clearance_m must be a number of metres in [-{MAX_PENETRATION_M}, "
                 f"clearance_m = {self.clearance_m}], got {c!r}"

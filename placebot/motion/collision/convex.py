@@ -56,9 +56,7 @@ def shape_vertices(geometry: coal.CollisionGeometry, sides: int = 16) -> np.ndar
         ring = np.column_stack([r * np.cos(a), r * np.sin(a)])
         hz = geometry.halfLength
         return np.concatenate([np.column_stack([ring, np.full(sides, z)]) for z in (-hz, hz)])
-    raise CollisionConfigError(
-        f"cannot turn a {type(geometry).__name__} into points; supported: Convex, Box, Cylinder"
-    )
+    raise CollisionConfigError(f"cannot turn a {type(geometry).__name__} into points; supported: Convex, Box, Cylinder")
 
 
 def local_aabb(geometry: coal.CollisionGeometry) -> np.ndarray:

@@ -48,8 +48,11 @@ class SelfPair:
         return not self.excluded_because
 
     def to_json(self) -> dict:
-        return {"pair": [self.first_name, self.second_name], "checked": self.checked,
-                "excluded_because": self.excluded_because or None}
+        return {
+            "pair": [self.first_name, self.second_name],
+            "checked": self.checked,
+            "excluded_because": self.excluded_because or None,
+        }
 
 
 def exclusion_reason(parents: list[int], joint_a: int, joint_b: int) -> str:

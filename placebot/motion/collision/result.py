@@ -32,10 +32,19 @@ class Collision:
             where = f" at t={self.t_s:.3f} s"
         elif self.s is not None:
             where = f" at s={self.s:.3f} of the line"
-        return (f"collision between {self.first} and {self.second}{where} (distance {self.distance_m * 1000:.2f} mm, "
-                f"clearance {self.clearance_m * 1000:.2f} mm)")
+        return (
+            f"collision between {self.first} and {self.second}{where} (distance {self.distance_m * 1000:.2f} mm, "
+            f"clearance {self.clearance_m * 1000:.2f} mm)"
+        )
 
     def to_json(self) -> dict:
-        return {"first": self.first, "second": self.second, "distance_m": self.distance_m,
-                "clearance_m": self.clearance_m, "index": self.index, "t_s": self.t_s, "s": self.s,
-                "q": None if self.q is None else np.asarray(self.q).tolist()}
+        return {
+            "first": self.first,
+            "second": self.second,
+            "distance_m": self.distance_m,
+            "clearance_m": self.clearance_m,
+            "index": self.index,
+            "t_s": self.t_s,
+            "s": self.s,
+            "q": None if self.q is None else np.asarray(self.q).tolist(),
+        }

@@ -68,8 +68,17 @@ from placebot.shapes.base import Shape
 log = logging.getLogger(__name__)
 
 MODES: tuple[str, ...] = ("free", "carry", "insert", "release")
-CATEGORIES: tuple[str, ...] = ("self", "robot-table", "robot-area", "finger-table", "finger-area", "held-robot",
-                               "held-table", "held-area", "placed-robot")
+CATEGORIES: tuple[str, ...] = (
+    "self",
+    "robot-table",
+    "robot-area",
+    "finger-table",
+    "finger-area",
+    "held-robot",
+    "held-table",
+    "held-area",
+    "placed-robot",
+)
 HOLDING_MODES = ("carry", "insert")
 DEFAULT_CELL = CellLayout()
 
@@ -161,8 +170,10 @@ class CollisionScene:
         self.held_ids: list[int] = []
         self.placed_ids: list[int] = []
         if area is not None:
-            self.area_ids = [add(f"area:{area.name}:{p.name or f'part_{k}'}", 0, 0, convex_from_part(p))
-                             for k, p in enumerate(area.parts)]
+            self.area_ids = [
+                add(f"area:{area.name}:{p.name or f'part_{k}'}", 0, 0, convex_from_part(p))
+                for k, p in enumerate(area.parts)
+            ]
         if obj is not None:
             tcp = robot.frame_id("tcp") if "tcp" in robot.frame_names else robot.frame_id("tool0")
             parts = [convex_from_part(p) for p in obj.parts]
@@ -183,7 +194,9 @@ class CollisionScene:
         moving_robot = [i for i in self.robot_ids if not self._static[i]]
         pairs: list[tuple[int, int, str]] = [(p.first, p.second, "self") for p in self.self_pair_table if p.checked]
         fingers = set(self.finger_ids)
-        pairs += [(i, t, "finger-table" if i in fingers else "robot-table") for i in moving_robot for t in self.table_ids]
+        pairs += [
+            (i, t, "finger-table" if i in fingers else "robot-table") for i in moving_robot for t in self.table_ids
+        ]
         pairs += [(i, a, "finger-area" if i in fingers else "robot-area") for i in moving_robot for a in self.area_ids]
         not_on_last = [i for i in self.robot_ids if joints[i] != self.last_joint]
         pairs += [(i, h, "held-robot") for h in self.held_ids for i in not_on_last]
@@ -211,8 +224,9 @@ class CollisionScene:
                 margins.append(m)
             ids_a = np.array(ids, dtype=int)
             self._datas[mode] = gd
-            self._mode_pairs[mode] = ModePairs(ids_a, self._pair_objects[ids_a, 0], self._pair_objects[ids_a, 1],
-                                               np.array(margins, dtype=float))
+            self._mode_pairs[mode] = ModePairs(
+                ids_a, self._pair_objects[ids_a, 0], self._pair_objects[ids_a, 1], np.array(margins, dtype=float)
+            )
         self._local_aabb = np.stack([local_aabb(g.geometry) for g in gm.geometryObjects])
         self._vertices: dict[int, np.ndarray] = {}
         self._table: GeometryTable | None = None
@@ -270,8 +284,10 @@ class CollisionScene:
         self.T_base_area = None
         self._changed(self.area_ids)
         base = [i for i in self.robot_ids if self._static[i]]
-        for others, floor, what in ((base, 0.0, "intersects the robot's base"),
-                                    (self.table_ids, -MAX_PENETRATION_M, "sinks into the table")):
+        for others, floor, what in (
+            (base, 0.0, "intersects the robot's base"),
+            (self.table_ids, -MAX_PENETRATION_M, "sinks into the table"),
+        ):
             for o in others:
                 for a in self.area_ids:
                     d = self._static_distance(o, a)
@@ -288,9 +304,14 @@ class CollisionScene:
         gi, gj = gm.geometryObjects[i], gm.geometryObjects[j]
         req, res = coal.DistanceRequest(), coal.DistanceResult()
         req.enable_signed_distance = True
-        coal.distance(gi.geometry, coal.Transform3s(gi.placement.homogeneous[:3, :3], gi.placement.translation),
-                      gj.geometry, coal.Transform3s(gj.placement.homogeneous[:3, :3], gj.placement.translation),
-                      req, res)
+        coal.distance(
+            gi.geometry,
+            coal.Transform3s(gi.placement.homogeneous[:3, :3], gi.placement.translation),
+            gj.geometry,
+            coal.Transform3s(gj.placement.homogeneous[:3, :3], gj.placement.translation),
+            req,
+            res,
+        )
         return float(res.min_distance)
 
     def set_grasp(self, T_object_tcp: object, width_m: float) -> None:
@@ -310,8 +331,11 @@ class CollisionScene:
         self._changed(self.held_ids)
         # the held object is not checked against the bodies it hangs with (same joint); a grasp
         # must not put it inside the gripper's body or the flange (the fingers may touch it)
-        body = [i for i in self.robot_ids
-                if gm.geometryObjects[i].parentJoint == self.last_joint and i not in self.finger_ids]
+        body = [
+            i
+            for i in self.robot_ids
+            if gm.geometryObjects[i].parentJoint == self.last_joint and i not in self.finger_ids
+        ]
         for b in body:
             for h in self.held_ids:
                 d = self._static_distance(b, h)  # both on the last joint: their relative pose is fixed
@@ -337,7 +361,8 @@ class CollisionScene:
         ok = isinstance(opening_m, (int, float)) and not isinstance(opening_m, bool) and math.isfinite(opening_m)
         if not (ok and 0.0 <= opening_m <= MAX_GRIPPER_OPENING_M):
             raise CollisionConfigError(
-                f"gripper opening must be a number of metres in [0, {MAX_GRIPPER_OPENING_M}], got {opening_m!r}")
+                f"gripper opening must be a number of metres in [0, {MAX_GRIPPER_OPENING_M}], got {opening_m!r}"
+            )
         if opening_m == self.opening_m:
             return
         gm = self.geometry_model
@@ -405,15 +430,16 @@ class CollisionScene:
         objs = [i for i in self.robot_ids if not tab.static[i]]
         if mode in HOLDING_MODES:
             objs += self.held_ids
-        offsets = np.array([np.linalg.norm(self.model.jointPlacements[k].translation)
-                            for k in range(self.model.njoints)])
+        offsets = np.array(
+            [np.linalg.norm(self.model.jointPlacements[k].translation) for k in range(self.model.njoints)]
+        )
         # the farthest point of each object's box (in its joint's frame) from the joint's origin
         ext = np.linalg.norm(np.abs(tab.joint_centre[objs]) + tab.joint_half[objs], axis=1)
         R = np.zeros(self.model.njoints - 1)
         for g, e in zip(objs, ext.tolist()):
             j = int(tab.parent_joint[g])
             for i in range(1, j + 1):  # a serial chain: joint i moves every object on joints i .. n
-                R[i - 1] = max(R[i - 1], float(offsets[i + 1: j + 1].sum()) + e)
+                R[i - 1] = max(R[i - 1], float(offsets[i + 1 : j + 1].sum()) + e)
         self._reach[mode] = R
         return R
 
@@ -438,8 +464,7 @@ class CollisionScene:
         gd = self._datas[mode]
         d = float(pin.computeDistance(self.geometry_model, gd, pair_id).min_distance)
         a, b = self._pair_objects[pair_id]
-        return Collision(self.names[a], self.names[b], d, float(gd.collisionRequests[pair_id].security_margin),
-                         **where)  # type: ignore[arg-type]
+        return Collision(self.names[a], self.names[b], d, float(gd.collisionRequests[pair_id].security_margin), **where)  # type: ignore[arg-type]
 
     def clearances(self, q: object, mode: str) -> list[dict]:
         """The signed distance [m] of every pair of ``mode`` at ``q`` (6,) [rad], with its
@@ -450,8 +475,14 @@ class CollisionScene:
         rows = []
         for k in self._mode_pairs[mode].pair_ids.tolist():
             a, b = self._pair_objects[k]
-            rows.append({"first": self.names[a], "second": self.names[b], "category": self.pair_category[k],
-                         "distance_m": float(gd.distanceResults[k].min_distance),
-                         "clearance_m": float(gd.collisionRequests[k].security_margin)})
+            rows.append(
+                {
+                    "first": self.names[a],
+                    "second": self.names[b],
+                    "category": self.pair_category[k],
+                    "distance_m": float(gd.distanceResults[k].min_distance),
+                    "clearance_m": float(gd.collisionRequests[k].security_margin),
+                }
+            )
         rows.sort(key=lambda r: r["distance_m"])
         return rows

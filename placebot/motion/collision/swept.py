@@ -89,8 +89,9 @@ def check_translation(scene: CollisionScene, q_start: np.ndarray, delta_m: np.nd
     return None
 
 
-def _locate(scene: CollisionScene, W: np.ndarray, mover: int, other: int, D: np.ndarray, margin: float,
-            q: np.ndarray) -> Collision:
+def _locate(
+    scene: CollisionScene, W: np.ndarray, mover: int, other: int, D: np.ndarray, margin: float, q: np.ndarray
+) -> Collision:
     """The first s on the line where ``mover`` (at ``W`` for s = 0) is closer than ``margin``
     to ``other``, or the nearest s when the grid misses the spot."""
     gm = scene.geometry_model

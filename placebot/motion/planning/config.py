@@ -88,39 +88,55 @@ class PlaceConfig:
     cell: CellLayout | None = field(default_factory=CellLayout)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "insertion_direction", unit_direction(self.insertion_direction,
-                                                                       "PlaceConfig.insertion_direction"))
+        object.__setattr__(
+            self, "insertion_direction", unit_direction(self.insertion_direction, "PlaceConfig.insertion_direction")
+        )
         try:
             fallbacks = tuple(self.fallback_directions)
         except TypeError:
             raise PlaceConfigError(
                 f"PlaceConfig.fallback_directions must be a sequence of directions, got {self.fallback_directions!r}"
             ) from None
-        object.__setattr__(self, "fallback_directions", tuple(
-            unit_direction(d, f"PlaceConfig.fallback_directions[{i}]") for i, d in enumerate(fallbacks)))
-        check_positive(self, "approach_m", "max_approach_m", "release_dwell_s", "line_step_m",
-                       "max_line_joint_step_rad", error=PlaceConfigError)
+        object.__setattr__(
+            self,
+            "fallback_directions",
+            tuple(unit_direction(d, f"PlaceConfig.fallback_directions[{i}]") for i, d in enumerate(fallbacks)),
+        )
+        check_positive(
+            self,
+            "approach_m",
+            "max_approach_m",
+            "release_dwell_s",
+            "line_step_m",
+            "max_line_joint_step_rad",
+            error=PlaceConfigError,
+        )
         try:
             margins = tuple(float(m) for m in self.release_margins_m)
         except (TypeError, ValueError):
-            raise PlaceConfigError(f"PlaceConfig.release_margins_m must be numbers of metres >= 0, got "
-                                   f"{self.release_margins_m!r}") from None
+            raise PlaceConfigError(
+                f"PlaceConfig.release_margins_m must be numbers of metres >= 0, got {self.release_margins_m!r}"
+            ) from None
         if not margins or not all(math.isfinite(m) and m >= 0 for m in margins):
-            raise PlaceConfigError(f"PlaceConfig.release_margins_m must be one or more numbers of metres >= 0, got "
-                                   f"{self.release_margins_m!r}")
+            raise PlaceConfigError(
+                f"PlaceConfig.release_margins_m must be one or more numbers of metres >= 0, got "
+                f"{self.release_margins_m!r}"
+            )
         object.__setattr__(self, "release_margins_m", margins)
         check_int(self, "max_ik_solutions", 1, PlaceConfigError)
         check_int(self, "max_grasps", 1, PlaceConfigError)
         if self.max_approach_m < self.approach_m:
-            raise PlaceConfigError(f"PlaceConfig.max_approach_m ({self.max_approach_m}) must be at least "
-                                   f"approach_m ({self.approach_m})")
+            raise PlaceConfigError(
+                f"PlaceConfig.max_approach_m ({self.max_approach_m}) must be at least approach_m ({self.approach_m})"
+            )
         s = self.line_speed_scale
         if isinstance(s, bool) or not isinstance(s, (int, float)) or not (0.0 < s <= 1.0) or math.isnan(s):
             raise PlaceConfigError(f"PlaceConfig.line_speed_scale must be a number in (0, 1], got {s!r}")
         for name, cls in (("limits", MotionLimits), ("collision", CollisionConfig)):
             if not isinstance(getattr(self, name), cls):
-                raise PlaceConfigError(f"PlaceConfig.{name} must be a {cls.__name__}, got "
-                                       f"{type(getattr(self, name)).__name__}")
+                raise PlaceConfigError(
+                    f"PlaceConfig.{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}"
+                )
         if self.cell is not None and not isinstance(self.cell, CellLayout):
             raise PlaceConfigError(f"PlaceConfig.cell must be a CellLayout or None, got {type(self.cell).__name__}")
 
@@ -146,21 +162,35 @@ class PlaceConfig:
     def line_limits(self) -> MotionLimits:
         """The motion limits of the descent and the retreat: ``limits`` slowed by ``line_speed_scale``."""
         lim = self.limits
-        return MotionLimits(lim.velocity_rad_s, lim.acceleration_rad_s2, lim.jerk_rad_s3,
-                            speed_scale=lim.speed_scale * self.line_speed_scale, rate_hz=lim.rate_hz)
+        return MotionLimits(
+            lim.velocity_rad_s,
+            lim.acceleration_rad_s2,
+            lim.jerk_rad_s3,
+            speed_scale=lim.speed_scale * self.line_speed_scale,
+            rate_hz=lim.rate_hz,
+        )
 
     def to_json(self) -> dict:
         lim = self.limits
         return {
             "insertion_direction": list(self.insertion_direction),
             "fallback_directions": [list(d) for d in self.fallback_directions],
-            "approach_m": self.approach_m, "max_approach_m": self.max_approach_m,
-            "release_margins_m": list(self.release_margins_m), "release_dwell_s": self.release_dwell_s,
-            "line_speed_scale": self.line_speed_scale, "line_step_m": self.line_step_m,
-            "max_line_joint_step_rad": self.max_line_joint_step_rad, "max_ik_solutions": self.max_ik_solutions,
+            "approach_m": self.approach_m,
+            "max_approach_m": self.max_approach_m,
+            "release_margins_m": list(self.release_margins_m),
+            "release_dwell_s": self.release_dwell_s,
+            "line_speed_scale": self.line_speed_scale,
+            "line_step_m": self.line_step_m,
+            "max_line_joint_step_rad": self.max_line_joint_step_rad,
+            "max_ik_solutions": self.max_ik_solutions,
             "max_grasps": self.max_grasps,
-            "limits": {"velocity_rad_s": list(lim.velocity_rad_s), "acceleration_rad_s2": list(lim.acceleration_rad_s2),
-                       "jerk_rad_s3": list(lim.jerk_rad_s3), "speed_scale": lim.speed_scale, "rate_hz": lim.rate_hz},
+            "limits": {
+                "velocity_rad_s": list(lim.velocity_rad_s),
+                "acceleration_rad_s2": list(lim.acceleration_rad_s2),
+                "jerk_rad_s3": list(lim.jerk_rad_s3),
+                "speed_scale": lim.speed_scale,
+                "rate_hz": lim.rate_hz,
+            },
             "collision": self.collision.to_json(),
             "cell": None if self.cell is None else self.cell.to_json(),
         }

@@ -89,8 +89,10 @@ def plan_with_any_grasp(
         reachable.append(i)
     out_of_reach = len(grasps) - len(reachable)
     if not reachable:
-        raise PlanningError(f"descent: unreachable: none of the {len(grasps)} grasp(s) of {obj.name!r} puts the "
-                            "tool within reach of the placement")
+        raise PlanningError(
+            f"descent: unreachable: none of the {len(grasps)} grasp(s) of {obj.name!r} puts the "
+            "tool within reach of the placement"
+        )
     failures: list[str] = []
     for i in reachable[: planner.config.max_grasps]:
         g = grasps[i]
@@ -106,8 +108,13 @@ def plan_with_any_grasp(
         return plan
     tried = len(failures)
     counts = Counter(_kind(f.split(": ", 1)[1]) for f in failures[1:])
-    other = "" if tried == 1 else (f" (and {tried - 1} other grasp(s) failed: "
-                                   + ", ".join(f"{k} x{v}" for k, v in counts.most_common()) + ")")
+    other = (
+        ""
+        if tried == 1
+        else (
+            f" (and {tried - 1} other grasp(s) failed: " + ", ".join(f"{k} x{v}" for k, v in counts.most_common()) + ")"
+        )
+    )
     rest = len(reachable) - tried
     notes = [f"{out_of_reach} out of reach"] if out_of_reach else []
     if rest:

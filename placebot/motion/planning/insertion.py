@@ -50,8 +50,9 @@ def withdrawal_distance_m(
     return float(min(max(best, minimum_m), maximum_m))
 
 
-def preplace_pose(T_base_tcp_goal: np.ndarray, T_base_area: np.ndarray, direction_area: np.ndarray,
-                  distance_m: float) -> np.ndarray:
+def preplace_pose(
+    T_base_tcp_goal: np.ndarray, T_base_area: np.ndarray, direction_area: np.ndarray, distance_m: float
+) -> np.ndarray:
     """The pre-place tool pose ``T_base_tcp`` (4,4): the goal moved ``distance_m`` [m] along
     ``direction_area`` (unit, area frame), without turning."""
     T = T_base_tcp_goal.copy()

@@ -95,7 +95,7 @@ def _reason(exc: MotionError) -> str:
 
 def _strip(message: str) -> str:
     """A nested error message without a leading ``joint limit`` already named by its kind."""
-    return message[len("joint limit at "):] if message.startswith("joint limit at ") else message
+    return message[len("joint limit at ") :] if message.startswith("joint limit at ") else message
 
 
 class PlacePlanner:
@@ -110,7 +110,8 @@ class PlacePlanner:
             raise PlaceConfigError(f"config must be a PlaceConfig, got {type(config).__name__}")
         if not robot.has_gripper:
             raise PlaceConfigError(
-                f"the robot model {robot.urdf_path.name} has no gripper (no 'tcp' frame) to place with")
+                f"the robot model {robot.urdf_path.name} has no gripper (no 'tcp' frame) to place with"
+            )
         self.robot = robot
         self.config = config or PlaceConfig()
         self.ik = InverseKinematics(robot)
@@ -171,15 +172,21 @@ class PlacePlanner:
         rejected: list[_Rejected] = []
         attempts = 0
         for d in cfg.directions:
-            dist = withdrawal_distance_m(verts, area.bounds, np.array(d), cfg.collision.clearance_m,
-                                         cfg.approach_m, cfg.max_approach_m)
+            dist = withdrawal_distance_m(
+                verts, area.bounds, np.array(d), cfg.collision.clearance_m, cfg.approach_m, cfg.max_approach_m
+            )
             T_pre = preplace_pose(T_goal, T_ba, np.array(d), dist)
             try:
                 sols = self.ik.solve_all(T_pre, "tcp", q0, fallback=False)[: cfg.max_ik_solutions]
             except UnreachableError as exc:
                 attempts += 1
-                rejected.append(_Rejected("approach", "unreachable", f"the pre-place pose {dist:.3f} m along "
-                                          f"{np.round(d, 3).tolist()} (area frame): {exc}"))
+                rejected.append(
+                    _Rejected(
+                        "approach",
+                        "unreachable",
+                        f"the pre-place pose {dist:.3f} m along {np.round(d, 3).tolist()} (area frame): {exc}",
+                    )
+                )
                 continue
             n = max(1, math.ceil(dist / cfg.line_step_m - 1e-9))
             line = np.repeat(T_pre[None], n + 1, axis=0)
@@ -193,8 +200,9 @@ class PlacePlanner:
                     rejected.append(failed_geometry[key])
                     continue
                 try:
-                    qs, release_w = self._line(scene, line, q_pre, T_goal[:3, 3] - T_pre[:3, 3], release_widths,
-                                               grasp.width_m, sweeps)
+                    qs, release_w = self._line(
+                        scene, line, q_pre, T_goal[:3, 3] - T_pre[:3, 3], release_widths, grasp.width_m, sweeps
+                    )
                 except _Rejected as r:
                     failed_geometry[key] = r
                     rejected.append(r)
@@ -205,15 +213,26 @@ class PlacePlanner:
                     rejected.append(r)
                     continue
                 plan = self._build(approach, qs, q0, T_goal, T_pre, d, dist, grasp, release_w, attempts, t0)
-                log.info("place plan: %d attempt(s), %.3f s of motion, %.1f ms", attempts, plan.duration_s,
-                         1e3 * plan.planning_time_s)
+                log.info(
+                    "place plan: %d attempt(s), %.3f s of motion, %.1f ms",
+                    attempts,
+                    plan.duration_s,
+                    1e3 * plan.planning_time_s,
+                )
                 return plan
         raise PlanningError(self._summary(rejected))
 
     # ------------------------------------------------------------------ the segments
-    def _line(self, scene: CollisionScene, line: np.ndarray, q_pre: np.ndarray, delta: np.ndarray,
-              release_widths: tuple[float, ...], grasp_w: float,
-              sweeps: dict[object, _Rejected | None]) -> tuple[np.ndarray, float]:
+    def _line(
+        self,
+        scene: CollisionScene,
+        line: np.ndarray,
+        q_pre: np.ndarray,
+        delta: np.ndarray,
+        release_widths: tuple[float, ...],
+        grasp_w: float,
+        sweeps: dict[object, _Rejected | None],
+    ) -> tuple[np.ndarray, float]:
         """The descent's joint samples (N+1,6), checked for the descent, and the first release
         opening [m] with which the release and the retreat are clear; :class:`_Rejected` otherwise.
         ``sweeps`` keeps the straight-line sweeps of the tool and the object (the same for every
@@ -232,8 +251,13 @@ class PlacePlanner:
         def sweep(key: object, segment: str, q_start: np.ndarray, d: np.ndarray, mode: str, back: bool) -> None:
             if key not in sweeps:
                 hit = check_translation(scene, q_start, d, mode)
-                sweeps[key] = None if hit is None else _Rejected(
-                    segment, "collision", self._where(hit, joints()[::-1] if back else joints(), s_of(joints())))
+                sweeps[key] = (
+                    None
+                    if hit is None
+                    else _Rejected(
+                        segment, "collision", self._where(hit, joints()[::-1] if back else joints(), s_of(joints()))
+                    )
+                )
             if sweeps[key] is not None:
                 raise sweeps[key]
 
@@ -254,8 +278,9 @@ class PlacePlanner:
                 scene.set_opening(w)
                 hit = check_path(scene, qs[-1:], "release")
                 if hit is not None:
-                    first = first or _Rejected("release", "collision", f"{hit.describe()} with the fingers "
-                                                                      f"{w * 1e3:.1f} mm apart")
+                    first = first or _Rejected(
+                        "release", "collision", f"{hit.describe()} with the fingers {w * 1e3:.1f} mm apart"
+                    )
                     continue
                 try:
                     sweep(("release", w), "retreat", qs[-1], -delta, "release", back=True)
@@ -295,9 +320,20 @@ class PlacePlanner:
             raise _Rejected("approach", "collision", hit.describe())
         return traj
 
-    def _build(self, approach: Trajectory, qs: np.ndarray, q0: np.ndarray, T_goal: np.ndarray, T_pre: np.ndarray,
-               d: tuple[float, ...], dist: float, grasp: Grasp, release_w: float, attempts: int,
-               t0: float) -> PlacePlan:
+    def _build(
+        self,
+        approach: Trajectory,
+        qs: np.ndarray,
+        q0: np.ndarray,
+        T_goal: np.ndarray,
+        T_pre: np.ndarray,
+        d: tuple[float, ...],
+        dist: float,
+        grasp: Grasp,
+        release_w: float,
+        attempts: int,
+        t0: float,
+    ) -> PlacePlan:
         cfg, robot = self.config, self.robot
         rate = cfg.limits.rate_hz
         line_lim = cfg.line_limits()
@@ -308,9 +344,12 @@ class PlacePlanner:
         t_rel = sample_times(cfg.release_dwell_s, rate)
         still = np.zeros((len(t_rel), 6))
         release = TrajectorySamples(t_rel, np.repeat(q_goal[None], len(t_rel), axis=0), still, still, still)
-        parts = [("approach", "joint", approach.sample(rate), None),
-                 ("descent", "cartesian", descent.sample(rate), None),
-                 ("release", "gripper", release, release_w), ("retreat", "cartesian", retreat.sample(rate), None)]
+        parts = [
+            ("approach", "joint", approach.sample(rate), None),
+            ("descent", "cartesian", descent.sample(rate), None),
+            ("release", "gripper", release, release_w),
+            ("retreat", "cartesian", retreat.sample(rate), None),
+        ]
         segments, start = [], 0.0
         for name, kind, smp, width in parts:
             try:
@@ -320,10 +359,19 @@ class PlacePlanner:
             segments.append(Segment(name, kind, start, smp, width))
             start += float(smp.t[-1])
         return PlacePlan(
-            segments=tuple(segments), joint_names=robot.joint_names, rate_hz=float(rate), q_start=q0.copy(),
-            q_final=segments[-1].samples.q[-1].copy(), T_base_tcp_goal=T_goal, T_base_tcp_preplace=T_pre,
-            insertion_direction=np.array(d), approach_distance_m=float(dist), grasp_width_m=float(grasp.width_m),
-            release_width_m=float(release_w), attempts=attempts, planning_time_s=time.perf_counter() - t0,
+            segments=tuple(segments),
+            joint_names=robot.joint_names,
+            rate_hz=float(rate),
+            q_start=q0.copy(),
+            q_final=segments[-1].samples.q[-1].copy(),
+            T_base_tcp_goal=T_goal,
+            T_base_tcp_preplace=T_pre,
+            insertion_direction=np.array(d),
+            approach_distance_m=float(dist),
+            grasp_width_m=float(grasp.width_m),
+            release_width_m=float(release_w),
+            attempts=attempts,
+            planning_time_s=time.perf_counter() - t0,
             grasp_name=grasp.name,
         )
 
@@ -355,4 +403,3 @@ def plan_place(
     segment and the reason) when it cannot be planned; bad input raises its own error. For
     many placements of the same pair use one :class:`PlacePlanner`, which keeps the scene."""
     return PlacePlanner(robot, config).plan(q_current, T_base_area, area, obj, T_area_object, grasp)
-

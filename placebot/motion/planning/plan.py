@@ -42,9 +42,17 @@ class Segment:
 
     def to_json(self) -> dict:
         s = self.samples
-        out = {"name": self.name, "kind": self.kind, "start_s": self.start_s, "duration_s": self.duration_s,
-               "t": s.t.tolist(), "q": s.q.tolist(), "qd": s.qd.tolist(), "qdd": s.qdd.tolist(),
-               "qddd": s.qddd.tolist()}
+        out = {
+            "name": self.name,
+            "kind": self.kind,
+            "start_s": self.start_s,
+            "duration_s": self.duration_s,
+            "t": s.t.tolist(),
+            "q": s.q.tolist(),
+            "qd": s.qd.tolist(),
+            "qdd": s.qdd.tolist(),
+            "qddd": s.qddd.tolist(),
+        }
         if self.width_m is not None:
             out["width_m"] = self.width_m
         return out

@@ -37,9 +37,16 @@ def place_motion(plan: PlacePlan) -> PlaceMotion:
             continue
         s = seg.samples
         steps.append(TrajectoryStep(seg.name, JointTrajectory(plan.joint_names, s.t, s.q, s.qd)))
-    summary = {"grasp": plan.grasp_name, "grasp_width_m": plan.grasp_width_m, "release_width_m": plan.release_width_m,
-               "duration_s": plan.duration_s, "attempts": plan.attempts, "planning_time_s": plan.planning_time_s,
-               "insertion_direction": plan.insertion_direction.tolist(), "q_final_rad": plan.q_final.tolist()}
+    summary = {
+        "grasp": plan.grasp_name,
+        "grasp_width_m": plan.grasp_width_m,
+        "release_width_m": plan.release_width_m,
+        "duration_s": plan.duration_s,
+        "attempts": plan.attempts,
+        "planning_time_s": plan.planning_time_s,
+        "insertion_direction": plan.insertion_direction.tolist(),
+        "q_final_rad": plan.q_final.tolist(),
+    }
     return PlaceMotion(tuple(steps), grasp=plan.grasp_name, summary=summary)
 
 
@@ -52,12 +59,20 @@ class ViperPlanner(Planner):
     def __init__(self, robot: RobotModel | None = None, config: PlaceConfig | None = None) -> None:
         self.planner = PlacePlanner(robot or RobotModel(), config)
 
-    def plan(self, q_current_rad: np.ndarray, obj: Shape, area: Shape, T_base_area: np.ndarray,
-             T_area_object: np.ndarray, grasps: tuple[Grasp, ...]) -> PlaceMotion:
+    def plan(
+        self,
+        q_current_rad: np.ndarray,
+        obj: Shape,
+        area: Shape,
+        T_base_area: np.ndarray,
+        T_area_object: np.ndarray,
+        grasps: tuple[Grasp, ...],
+    ) -> PlaceMotion:
         if len(grasps) == 1:
             return place_motion(self.planner.plan(q_current_rad, T_base_area, area, obj, T_area_object, grasps[0]))
-        return place_motion(plan_with_any_grasp(self.planner, q_current_rad, T_base_area, area, obj, T_area_object,
-                                                grasps))
+        return place_motion(
+            plan_with_any_grasp(self.planner, q_current_rad, T_base_area, area, obj, T_area_object, grasps)
+        )
 
 
 def make_viper_planner(config: Any = None) -> ViperPlanner:

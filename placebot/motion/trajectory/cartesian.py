@@ -85,8 +85,13 @@ def cartesian_trajectory(
     q0 = as_joint_vector(q_start, "q_start", n)
     lo, hi = position_limits(q_min, q_max, n)
     check_within_position_limits(q0, "q_start", lo, hi)
-    for value, name in ((step_m, "step_m"), (step_rad, "step_rad"), (max_joint_step_rad, "max_joint_step_rad"),
-                        (max_deviation_m, "max_deviation_m"), (max_deviation_rad, "max_deviation_rad")):
+    for value, name in (
+        (step_m, "step_m"),
+        (step_rad, "step_rad"),
+        (max_joint_step_rad, "max_joint_step_rad"),
+        (max_deviation_m, "max_deviation_m"),
+        (max_deviation_rad, "max_deviation_rad"),
+    ):
         _check_positive(value, name)
     N = line_steps(Ts, Tg, step_m, step_rad)
     if N == 0:

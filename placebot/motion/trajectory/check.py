@@ -27,7 +27,7 @@ def check_samples(
     the time [s], the value and the limit."""
     t = samples.t
     if q_min is not None and q_max is not None:
-        for bound, bad in ((q_min, samples.q < q_min - atol), (q_max, samples.q > q_max + atol)):
+        for bad in (samples.q < q_min - atol, samples.q > q_max + atol):
             if bad.any():
                 k, i = np.argwhere(bad)[0]
                 raise TrajectoryError(

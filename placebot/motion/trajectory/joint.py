@@ -90,7 +90,5 @@ def joint_waypoints_trajectory(
         raise TrajectoryError(f"waypoints must be at least 2 configurations, got {len(W)}")
     lo, hi = position_limits(q_min, q_max, limits.dofs)
     qs = [as_joint_vector(w, f"waypoints[{k}]", limits.dofs) for k, w in enumerate(W)]
-    parts = [
-        joint_trajectory(a, b, limits, q_min=lo, q_max=hi, verify=verify) for a, b in itertools.pairwise(qs)
-    ]
+    parts = [joint_trajectory(a, b, limits, q_min=lo, q_max=hi, verify=verify) for a, b in itertools.pairwise(qs)]
     return PiecewiseJerkTrajectory.concatenate(parts)

@@ -39,8 +39,14 @@ def execute_stage(
             t0 = time.monotonic()
             if isinstance(step, TrajectoryStep):
                 out = arm.execute(step.trajectory, cancelled=cancelled, on_sent=first)
-                records.append({"name": step.name, "kind": "trajectory", "trajectory_id": out.trajectory_id,
-                                "duration_s": time.monotonic() - t0})
+                records.append(
+                    {
+                        "name": step.name,
+                        "kind": "trajectory",
+                        "trajectory_id": out.trajectory_id,
+                        "duration_s": time.monotonic() - t0,
+                    }
+                )
             elif isinstance(step, GripperStep):
                 if gripper is None:
                     raise RequestError("execution_failed", f"step {step.name!r} needs a gripper and none is configured")

@@ -37,9 +37,10 @@ def plan_stage(
     for attempt, i in enumerate(candidates[:max_attempts], start=1):
         checkpoint()
         try:
-            return i, planner.plan(q_current_rad, obj, area, T_base_area, ranked[i].T_area_object,
-                                   grasps), attempt
+            return i, planner.plan(q_current_rad, obj, area, T_base_area, ranked[i].T_area_object, grasps), attempt
         except MotionError as exc:
             log.info("planning rank %d failed: %s", ranked[i].rank, exc)
             reasons.append(f"rank {ranked[i].rank}: {exc}")
-    raise RequestError("planning_failed", f"no placement could be planned ({len(reasons)} tried): " + "; ".join(reasons))
+    raise RequestError(
+        "planning_failed", f"no placement could be planned ({len(reasons)} tried): " + "; ".join(reasons)
+    )

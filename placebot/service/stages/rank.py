@@ -9,8 +9,9 @@ from placebot.service.pair_cache import PairCache
 from placebot.shapes.base import Shape
 
 
-def rank_stage(cache: PairCache, obj: Shape, area: Shape, area_key: str, top_k: int,
-               exclude: tuple[int, ...] = ()) -> tuple[ScoredCandidates, list[RankedPlacement], bool]:
+def rank_stage(
+    cache: PairCache, obj: Shape, area: Shape, area_key: str, top_k: int, exclude: tuple[int, ...] = ()
+) -> tuple[ScoredCandidates, list[RankedPlacement], bool]:
     """(all scored candidates, the ``top_k`` best that are not in ``exclude`` (candidate
     indices), ranked 1.. among the rest, whether the pair was cached)."""
     scored, cached = cache.get(obj, area, area_key)

@@ -9,8 +9,9 @@ from placebot.ranking import RankedPlacement, Verification, verify_placements
 from placebot.shapes.base import Shape
 
 
-def verify_stage(obj: Shape, area: Shape, ranked: list[RankedPlacement],
-                 config: StabilityConfig | None = None) -> list[Verification]:
+def verify_stage(
+    obj: Shape, area: Shape, ranked: list[RankedPlacement], config: StabilityConfig | None = None
+) -> list[Verification]:
     """One verification per ranked placement, in the same order."""
     if not ranked:
         return []

@@ -55,8 +55,14 @@ class HookParams:
 
     def __post_init__(self) -> None:
         check_positive(
-            self, "plate_thickness_m", "plate_width_m", "plate_height_m", "rod_radius_m", "rod_length_m",
-            "knob_radius_m", "knob_length_m",
+            self,
+            "plate_thickness_m",
+            "plate_width_m",
+            "plate_height_m",
+            "rod_radius_m",
+            "rod_length_m",
+            "knob_radius_m",
+            "knob_length_m",
         )
         if self.rod_radius_m < MIN_WIRE_RADIUS_M:
             raise ShapeParamsError(

@@ -46,8 +46,16 @@ class StemwareHolderParams:
 
     def __post_init__(self) -> None:
         check_positive(
-            self, "length_m", "base_width_m", "base_thickness_m", "rail_top_z_m", "rail_thickness_m",
-            "rail_width_m", "rail_gap_m", "post_size_m", "post_y_m",
+            self,
+            "length_m",
+            "base_width_m",
+            "base_thickness_m",
+            "rail_top_z_m",
+            "rail_thickness_m",
+            "rail_width_m",
+            "rail_gap_m",
+            "post_size_m",
+            "post_y_m",
         )
         rail_outer = self.rail_gap_m / 2.0 + self.rail_width_m
         if self.post_y_m - self.post_size_m / 2.0 <= rail_outer + OVERLAP_M:
@@ -102,7 +110,8 @@ class StemwareHolder(ShapeFamily):
                 post_y = (-p_out, -p_in) if sy < 0 else (p_in, p_out)
                 parts.append(
                     box_between(
-                        (x_lo, post_y[0], p.base_thickness_m - OVERLAP_M), (x_hi, post_y[1], zt - 2.0 * OVERLAP_M),
+                        (x_lo, post_y[0], p.base_thickness_m - OVERLAP_M),
+                        (x_hi, post_y[1], zt - 2.0 * OVERLAP_M),
                         f"post{xtag}{tag}",
                     )
                 )

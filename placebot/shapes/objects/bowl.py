@@ -110,8 +110,10 @@ def _families(p: BowlParams, T_rim: np.ndarray) -> tuple[GraspFamily, ...]:
     T_foot = np.eye(4)
     T_foot[:3, :3] = np.column_stack([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]])  # TCP x, y, z
     T_foot[:3, 3] = (p.foot_radius_m - p.foot_width_m / 2, 0.0, FOOT_TIP_DEPTH_M - FINGER_PATCH_Z_M[1])
-    return (GraspFamily("rim", T_rim, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0), "x", p.grasp_clearance_m),
-            GraspFamily("foot", T_foot, EVERY_45_DEG, (0.0, 30.0, -30.0), "x", p.grasp_clearance_m))
+    return (
+        GraspFamily("rim", T_rim, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0), "x", p.grasp_clearance_m),
+        GraspFamily("foot", T_foot, EVERY_45_DEG, (0.0, 30.0, -30.0), "x", p.grasp_clearance_m),
+    )
 
 
 class Bowl(ShapeFamily):

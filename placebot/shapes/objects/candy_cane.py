@@ -18,7 +18,7 @@ import numpy as np
 from placebot.geometry.primitives import polyline_rods
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_positive
 from placebot.shapes.errors import ShapeParamsError
-from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
+from placebot.shapes.grasp_set import GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 MIN_OPENING_M = 0.024  # the crook must clear a 2.4 cm rod (a 6 mm hook rod with margin) [m]
@@ -110,9 +110,18 @@ class CandyCane(ShapeFamily):
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
         parts = tuple(parts)
         own = Grasp(T_object_tcp=T, width_m=2 * p.radius_m + p.grasp_clearance_m, name="shaft")
-        families = (GraspFamily("shaft", T, (0.0, 90.0, 180.0, 270.0), (0.0, 30.0, -30.0), "y",
-                                p.grasp_clearance_m, slides_m=(0.0, -0.03, 0.03, 0.05)),
-                    GraspFamily("crook", _crook_grasp(p), (0.0, 180.0), (0.0, 30.0, -30.0), "x", p.grasp_clearance_m))
+        families = (
+            GraspFamily(
+                "shaft",
+                T,
+                (0.0, 90.0, 180.0, 270.0),
+                (0.0, 30.0, -30.0),
+                "y",
+                p.grasp_clearance_m,
+                slides_m=(0.0, -0.03, 0.03, 0.05),
+            ),
+            GraspFamily("crook", _crook_grasp(p), (0.0, 180.0), (0.0, 30.0, -30.0), "x", p.grasp_clearance_m),
+        )
         return Shape(
             name=self.name,
             kind="object",

@@ -88,8 +88,10 @@ def _families(p: MartiniParams, T_stem: np.ndarray) -> tuple[GraspFamily, ...]:
     T_foot = np.eye(4)
     T_foot[:3, :3] = np.column_stack([[0.0, -1.0, 0.0], [0.0, 0.0, 1.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
     T_foot[:3, 3] = (FOOT_TIP_RADIUS_M + FINGER_PATCH_Z_M[1], 0.0, p.foot_thickness_m / 2)
-    return (GraspFamily("stem", T_stem, EVERY_45_DEG, (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),
-            GraspFamily("foot", T_foot, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0, -60.0), "x", p.grasp_clearance_m))
+    return (
+        GraspFamily("stem", T_stem, EVERY_45_DEG, (0.0, 30.0, -30.0), "y", p.grasp_clearance_m),
+        GraspFamily("foot", T_foot, EVERY_45_DEG, (0.0, 30.0, 60.0, -30.0, -60.0), "x", p.grasp_clearance_m),
+    )
 
 
 class Martini(ShapeFamily):
@@ -135,8 +137,11 @@ class Martini(ShapeFamily):
             params=asdict(p),
             frame="z is the glass's axis, opening toward +z, origin at the centre of the underside of the foot",
             density_kg_m3=GLASS_DENSITY_KG_M3,
-            grasps=grasp_set(parts, Grasp(T_object_tcp=T, width_m=2 * p.stem_radius_m + p.grasp_clearance_m,
-                                          name="stem"), _families(p, T)),
+            grasps=grasp_set(
+                parts,
+                Grasp(T_object_tcp=T, width_m=2 * p.stem_radius_m + p.grasp_clearance_m, name="stem"),
+                _families(p, T),
+            ),
             description=self.description,
         )
 

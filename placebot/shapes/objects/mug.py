@@ -15,7 +15,7 @@ import numpy as np
 from placebot.geometry.primitives import annular_sectors, cylinder, polyline_rods
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
-from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
+from placebot.shapes.grasp_set import GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 MIN_HANDLE_THICKNESS_M = 0.008  # a handle thinner than this is not a ceramic mug's [m]
@@ -134,8 +134,9 @@ class Mug(ShapeFamily):
         T[:3, 3] = (-(p.outer_radius_m - p.wall_thickness_m / 2), 0.0, p.height_m - p.grasp_depth_m)
         parts = (bottom, *wall, *handle)
         own = Grasp(T_object_tcp=T, width_m=p.wall_thickness_m + p.grasp_clearance_m, name="rim")
-        families = (GraspFamily("rim", T, (0.0, 45.0, 90.0, 270.0, 315.0), (0.0, 30.0, 60.0, -30.0), "x",
-                                p.grasp_clearance_m),)
+        families = (
+            GraspFamily("rim", T, (0.0, 45.0, 90.0, 270.0, 315.0), (0.0, 30.0, 60.0, -30.0), "x", p.grasp_clearance_m),
+        )
         return Shape(
             name=self.name,
             kind="object",

@@ -105,9 +105,10 @@ def _families(p: PlateParams, T_rim: np.ndarray) -> tuple[GraspFamily, ...]:
     """The rim turned all round, level or tilted 30 degrees; and steeply from above or below
     (45 to 75 degrees), backed off (:data:`STEEP_BACK_OFF_M`): the grasps of a plate lying on a
     table or standing in a slot."""
-    return (GraspFamily("rim", T_rim, EVERY_45_DEG, (0.0, 30.0, -30.0), "x", p.grasp_clearance_m),
-            GraspFamily("rim", T_rim, EVERY_45_DEG, (45.0, 60.0, 75.0, -45.0), "x", p.grasp_clearance_m,
-                        STEEP_BACK_OFF_M))
+    return (
+        GraspFamily("rim", T_rim, EVERY_45_DEG, (0.0, 30.0, -30.0), "x", p.grasp_clearance_m),
+        GraspFamily("rim", T_rim, EVERY_45_DEG, (45.0, 60.0, 75.0, -45.0), "x", p.grasp_clearance_m, STEEP_BACK_OFF_M),
+    )
 
 
 class Plate(ShapeFamily):

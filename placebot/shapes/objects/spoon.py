@@ -20,7 +20,7 @@ from placebot.geometry.primitives import box_between, cylinder, revolved_shell
 from placebot.geometry.transforms import make_pose, rot_z
 from placebot.shapes.base import Grasp, Shape, ShapeFamily, check_int, check_min_thickness, check_positive
 from placebot.shapes.errors import ShapeParamsError
-from placebot.shapes.grasp_set import EVERY_45_DEG, GraspFamily, grasp_set
+from placebot.shapes.grasp_set import GraspFamily, grasp_set
 from placebot.shapes.registry import register
 
 STAINLESS_DENSITY_KG_M3 = 7900.0
@@ -169,9 +169,12 @@ class Spoon(ShapeFamily):
         T[:3, :3] = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
         own = Grasp(T_object_tcp=T, width_m=p.handle_thickness_m + p.grasp_clearance_m, name="handle")
-        families = (GraspFamily("handle", T, (0.0, 180.0), (0.0, 30.0, -30.0), "y",
-                                p.grasp_clearance_m, slides_m=(0.0, 0.04, 0.08)),
-                    GraspFamily("tip", _tip_grasp(p), (0.0, 180.0), (0.0, 30.0, -30.0), "x", p.grasp_clearance_m))
+        families = (
+            GraspFamily(
+                "handle", T, (0.0, 180.0), (0.0, 30.0, -30.0), "y", p.grasp_clearance_m, slides_m=(0.0, 0.04, 0.08)
+            ),
+            GraspFamily("tip", _tip_grasp(p), (0.0, 180.0), (0.0, 30.0, -30.0), "x", p.grasp_clearance_m),
+        )
         return Shape(
             name=self.name,
             kind="object",

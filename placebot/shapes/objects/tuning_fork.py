@@ -123,8 +123,11 @@ class TuningFork(ShapeFamily):
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
         parts = (handle, neck, *yoke, *tines)
         own = Grasp(T_object_tcp=T, width_m=2 * p.handle_radius_m + p.grasp_clearance_m, name="handle")
-        families = (GraspFamily("handle", T, EVERY_45_DEG, (0.0, 30.0, -30.0), "y",
-                                p.grasp_clearance_m, slides_m=(0.0, 0.03, 0.06)),)
+        families = (
+            GraspFamily(
+                "handle", T, EVERY_45_DEG, (0.0, 30.0, -30.0), "y", p.grasp_clearance_m, slides_m=(0.0, 0.03, 0.06)
+            ),
+        )
         return Shape(
             name=self.name,
             kind="object",
