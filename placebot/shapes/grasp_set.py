@@ -107,10 +107,7 @@ def _rot(axis: str, deg: float) -> np.ndarray:
 
 
 def _planes(part: ConvexPart) -> tuple[np.ndarray, np.ndarray]:
-    v, f = part.vertices, part.faces
-    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
-    n /= np.linalg.norm(n, axis=1, keepdims=True)
-    return n, np.einsum("ij,ij->i", n, v[f[:, 0]])
+    return part.planes
 
 
 def line_intervals(

@@ -10,6 +10,7 @@ from pathlib import Path
 from placebot.errors import choices
 from placebot.shapes.base import Kind, Shape, ShapeFamily
 from placebot.shapes.errors import UnknownShapeError
+from placebot.shapes.library_shape import entry_names, has_entry, load_library_shape
 
 log = logging.getLogger(__name__)
 
@@ -80,11 +81,27 @@ def _default_shape(name: str) -> Shape:
     return _FAMILIES[name].build()
 
 
+def all_names(kind: Kind | None = None) -> tuple[str, ...]:
+    """Database names, then the library's entries (``placebot library list``), of ``kind``."""
+    own = names(kind)
+    return own + tuple(n for n in entry_names(kind) if n not in own)
+
+
 def get_shape(name_or_path: str, kind: Kind | None = None) -> Shape:
-    """A shape by database name (built with default parameters) or from a mesh file path."""
+    """A shape by database name (built with default parameters), by library name (read from
+    the library's cache) or from a mesh file path."""
     if Path(name_or_path).suffix.lower() in MESH_SUFFIXES:
         from placebot.shapes.mesh_shape import load_mesh_shape
 
         return load_mesh_shape(name_or_path, kind or "object")
-    fam = get_family(name_or_path, kind)
+    fam = families().get(name_or_path)
+    if fam is None and has_entry(name_or_path):
+        return load_library_shape(name_or_path, kind)
+    try:
+        fam = get_family(name_or_path, kind)
+    except UnknownShapeError as exc:
+        lib = entry_names(kind)
+        if lib:
+            raise UnknownShapeError(f"{exc}; library {kind or 'shape'}s: {choices(lib)}") from None
+        raise
     return _default_shape(fam.name)
