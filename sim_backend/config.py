@@ -32,7 +32,7 @@ from placebot.errors import choices
 from placebot.io.toml_file import read_toml
 from placebot.service.config import AreaSettings, DaemonConfig, config_from_dict
 from placebot.service.errors import ServiceConfigError
-from placebot.shapes.registry import OBJECT_NAMES
+from placebot.shapes.registry import all_names
 from placebot.validation import check_nonnegative, check_positive
 from sim_backend.errors import SimConfigError
 
@@ -132,8 +132,8 @@ class SimConfig:
         _rate(self, "joint_state_rate_hz", MIN_JOINT_STATE_RATE_HZ, 1000.0)
         _rate(self, "gripper_state_rate_hz", MIN_STATE_RATE_HZ, 1000.0)
         _rate(self, "status_rate_hz", MIN_STATE_RATE_HZ, 1000.0)
-        if not isinstance(self.object, str) or self.object not in OBJECT_NAMES:
-            raise SimConfigError(f"SimConfig.object {self.object!r} is unknown; valid: {choices(OBJECT_NAMES)}")
+        if not isinstance(self.object, str) or self.object not in all_names("object"):
+            raise SimConfigError(f"SimConfig.object {self.object!r} is unknown; valid: {choices(all_names('object'))}")
         if not isinstance(self.grasp, str):
             raise SimConfigError(
                 f"SimConfig.grasp must be a grasp's name (empty: the object's own), got {self.grasp!r}"

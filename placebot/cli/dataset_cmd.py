@@ -4,9 +4,13 @@ from __future__ import annotations
 
 import argparse
 
+from placebot.candidates.config import CandidateConfig
 from placebot.cli.base import Command
+from placebot.cli.executor_args import add_executor_arguments, executor_from_args
+from placebot.cli.library_cmd import add_library_dir_argument, library_config
 from placebot.dataset.build import build_dataset
-from placebot.dataset.pairs import parse_pairs, parse_splits
+from placebot.dataset.label import LabelSettings
+from placebot.dataset.pairs import library_pairs, parse_pairs, parse_splits
 
 
 class DatasetCommand(Command):
@@ -22,6 +26,17 @@ class DatasetCommand(Command):
         b.add_argument("--seed", type=int, default=0, help="build seed (default 0)")
         b.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
         b.add_argument("--no-progress", action="store_true", help="no progress bar")
+        b.add_argument(
+            "--library",
+            action="store_true",
+            help="instead of the study's pairs: every library object against every area (--areas to choose)",
+        )
+        b.add_argument("--areas", default=None, help="with --library: comma-separated areas (default: every area)")
+        b.add_argument(
+            "--locations", type=int, default=None, help="candidate locations per pair and split (default 100)"
+        )
+        add_library_dir_argument(b)
+        add_executor_arguments(b)
         c = sub.add_parser("crosscheck", help="re-simulate a sample of the labels in MuJoCo and report agreement")
         c.add_argument("--data", required=True, help="a built dataset folder")
         c.add_argument("--pairs", default=None, help="comma-separated OBJECT:AREA pairs (default: all 27)")
@@ -73,11 +88,25 @@ class DatasetCommand(Command):
                 f"({100 * (r['valid_agreement'] or 0):.1f} %); report: {args.data}/crosscheck.md"
             )
             return 0
-        pairs = parse_pairs(args.pairs)
+        library_config(args)
+        pairs = library_pairs(args.areas) if args.library else parse_pairs(args.pairs)
         splits = parse_splits(args.split)
-        summary = build_dataset(
-            args.out, pairs, splits, seed=args.seed, workers=args.workers, show_progress=not args.no_progress
-        )
+        settings = LabelSettings(candidates=CandidateConfig(num_locations=args.locations)) if args.locations else None
+        executor = executor_from_args(args, args.workers)
+        try:
+            summary = build_dataset(
+                args.out,
+                pairs,
+                splits,
+                seed=args.seed,
+                workers=args.workers,
+                settings=settings,
+                show_progress=not args.no_progress,
+                executor=executor,
+            )
+        finally:
+            if executor is not None:
+                executor.close()
         t = summary["totals"]
         print(
             f"{len(summary['pairs'])} pair files in {args.out}: {t['candidates']} candidates, "

@@ -10,6 +10,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from placebot.cli.base import Command
+from placebot.cli.executor_args import add_executor_arguments, executor_from_args
 from placebot.dataset.pairs import parse_pairs
 from placebot.evaluation.config import StudyConfig, parse_methods
 from placebot.evaluation.errors import EvaluationError
@@ -61,6 +62,7 @@ class EvaluateCommand(Command):
             help="one grid point per method (C=1; C=1, lambda_S=1, lambda_B=1): no selection",
         )
         parser.add_argument("--workers", type=int, default=0, help="training processes (default: one per CPU)")
+        add_executor_arguments(parser)
         parser.add_argument("--seed", type=int, default=0, help="seed of the random baselines (default 0)")
         parser.add_argument("--no-pictures", action="store_true", help="skip the rendered top-5 pictures")
         parser.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -104,7 +106,12 @@ class EvaluateCommand(Command):
                 file=sys.stderr,
                 flush=True,
             )
-        res = run_study(args.data, cfg, progress)
+        executor = executor_from_args(args, args.workers)
+        try:
+            res = run_study(args.data, cfg, progress, executor)
+        finally:
+            if executor is not None:
+                executor.close()
         rep = write_report(res, out)
         plot_metrics(res.records, out)
         if not args.no_pictures:

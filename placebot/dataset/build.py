@@ -9,12 +9,9 @@ from __future__ import annotations
 
 import json
 import logging
-import multiprocessing as mp
 import os
-import queue
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -25,6 +22,8 @@ from tqdm import tqdm
 from placebot.dataset.errors import DatasetError
 from placebot.dataset.label import LabelSettings, job_digest, label_pair
 from placebot.dataset.pairs import Pair
+from placebot.executors.base import Executor
+from placebot.executors.process_pool import ProcessPoolExecutorBackend
 from placebot.io.atomic import check_writable_dir, write_json_atomic, write_npz_atomic, write_text_atomic
 
 log = logging.getLogger(__name__)
@@ -56,16 +55,6 @@ def read_stats(path: Path) -> dict[str, Any]:
         return json.loads(str(z["stats_json"]))
 
 
-class _QueueReporter:
-    """Progress from a worker process to the parent, through a managed queue."""
-
-    def __init__(self, q: Any) -> None:
-        self.q = q
-
-    def __call__(self, phase: str, k: int) -> None:
-        self.q.put((phase, k))
-
-
 def _run_job(
     job: Job, seed: int, settings: LabelSettings, out: str, digest: str, report: Callable[[str, int], None] | None
 ) -> tuple[dict[str, Any], dict[str, float]]:
@@ -88,8 +77,10 @@ def build_dataset(
     workers: int | None = None,
     settings: LabelSettings | None = None,
     show_progress: bool = True,
+    executor: Executor | None = None,
 ) -> dict[str, Any]:
-    """Build (or complete) the dataset in ``out``; returns the summary."""
+    """Build (or complete) the dataset in ``out``; returns the summary. ``executor`` runs the
+    pair files' jobs (default: ``workers`` local processes); the files do not depend on it."""
     st = settings or LabelSettings()
     out_dir = check_writable_dir(out)
     if workers is not None and (not isinstance(workers, int) or workers < 1):
@@ -120,30 +111,14 @@ def build_dataset(
         else:
             bar.update(k)
 
+    def on_result(i: int, result: tuple[dict[str, Any], dict[str, float]]) -> None:
+        j = todo[i]
+        results[j], timings[j] = result
+        bar.set_postfix_str(f"{j.pair.key} {j.split}")
+
+    ex = executor or ProcessPoolExecutorBackend(nworkers)
     try:
-        if nworkers == 1 or len(todo) <= 1:
-            for j in todo:
-                bar.set_postfix_str(f"{j.pair.key} {j.split}")
-                results[j], timings[j] = _run_job(j, seed, st, str(out_dir), digests[j], on_progress)
-        else:
-            ctx = mp.get_context("spawn")
-            with ctx.Manager() as manager:
-                q = manager.Queue()
-                with ProcessPoolExecutor(max_workers=min(nworkers, len(todo)), mp_context=ctx) as pool:
-                    report = _QueueReporter(q)
-                    futures = {pool.submit(_run_job, j, seed, st, str(out_dir), digests[j], report): j for j in todo}
-                    pending = set(futures)
-                    while pending:
-                        done, pending = wait(pending, timeout=0.2, return_when=FIRST_COMPLETED)
-                        while True:
-                            try:
-                                on_progress(*q.get_nowait())
-                            except queue.Empty:
-                                break
-                        for f in done:
-                            j = futures[f]
-                            results[j], timings[j] = f.result()
-                            bar.set_postfix_str(f"{j.pair.key} {j.split}")
+        ex.run(_run_job, [(j, seed, st, str(out_dir), digests[j]) for j in todo], on_result, on_progress)
     finally:
         bar.close()
     wall = time.perf_counter() - t0
@@ -159,7 +134,8 @@ def build_dataset(
         "wall_s": wall,
         "built": len(todo),
         "skipped": skipped,
-        "workers": nworkers,
+        "workers": nworkers if executor is None else executor.workers,
+        "executor": ex.describe(),
         "simulated_placements": simulated,
         "simulation_cpu_s": sim_s,
         "placements_per_cpu_s": simulated / sim_s if sim_s > 0 else None,

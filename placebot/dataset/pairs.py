@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from placebot.dataset.errors import UnknownPairError, UnknownSplitError
+from placebot.shapes.registry import OBJECT_NAMES
 
 _BY_AREA: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("rack-1", ("plate", "mug", "martini", "bowl")),
@@ -51,6 +52,22 @@ def parse_pairs(text: str | None) -> tuple[Pair, ...]:
             raise UnknownPairError(f"unknown pair {key!r}; a pair is OBJECT:AREA, one of: {', '.join(valid)}")
         chosen.append(valid[key])
     return tuple(p for p in STUDY_PAIRS if p in set(chosen))
+
+
+def library_pairs(areas: str | None = None) -> tuple[Pair, ...]:
+    """Every library object (``placebot library list``) against every area, database and
+    library (or the comma-separated ``areas``), objects and areas in name order."""
+    from placebot.shapes.registry import all_names
+
+    objects = sorted(set(all_names("object")) - set(OBJECT_NAMES))
+    valid = all_names("area")
+    chosen = valid if areas is None else tuple(a.strip() for a in areas.split(",") if a.strip())
+    unknown = [a for a in chosen if a not in valid]
+    if unknown:
+        raise UnknownPairError(f"unknown area(s) {', '.join(map(repr, unknown))}; valid: {', '.join(map(repr, valid))}")
+    if not objects:
+        raise UnknownPairError("the library has no objects; add some with 'placebot library add NAME --mesh FILE'")
+    return tuple(Pair(o, a) for o in objects for a in chosen)
 
 
 def parse_splits(text: str) -> tuple[str, ...]:

@@ -5,11 +5,9 @@ from __future__ import annotations
 
 import hashlib
 import logging
-import multiprocessing as mp
 import os
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -22,6 +20,8 @@ from placebot.evaluation.jobs import IndependentJob, MultiTaskJob, run_job
 from placebot.evaluation.metrics import precision_at, r0
 from placebot.evaluation.scenarios import training_pairs
 from placebot.evaluation.study_data import cached_split
+from placebot.executors.base import Executor
+from placebot.executors.process_pool import ProcessPoolExecutorBackend
 
 log = logging.getLogger(__name__)
 
@@ -57,27 +57,26 @@ def _metrics(scores: np.ndarray, valid: np.ndarray) -> tuple[float, float]:
     return float(r0(scores, valid)), precision_at(scores, valid, 5)
 
 
-def _run_jobs(jobs: list, workers: int, progress: Callable[[str, int], Iterable] | None, label: str) -> dict:
-    """Run jobs in ``workers`` spawn processes (largest first); results by job key."""
+def _run_jobs(
+    jobs: list,
+    workers: int,
+    progress: Callable[[str, int], Iterable] | None,
+    label: str,
+    executor: Executor | None = None,
+) -> dict:
+    """Run jobs on ``executor`` (default: ``workers`` spawn processes), largest first; results by job key."""
     out: dict = {}
     if not jobs:
         return out
     jobs = sorted(jobs, key=lambda j: -j.cost)
     bar = progress(label, len(jobs)) if progress else None
-    if workers <= 1:
-        for j in jobs:
-            k, v = run_job(j)
-            out[k] = v
-            if bar is not None:
-                bar.update(1)
-    else:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=mp.get_context("spawn")) as pool:
-            futs = [pool.submit(run_job, j) for j in jobs]
-            for f in as_completed(futs):
-                k, v = f.result()
-                out[k] = v
-                if bar is not None:
-                    bar.update(1)
+
+    def on_result(_i: int, kv: tuple) -> None:
+        out[kv[0]] = kv[1]
+        if bar is not None:
+            bar.update(1)
+
+    (executor or ProcessPoolExecutorBackend(workers)).run(run_job, [(j,) for j in jobs], on_result)
     if bar is not None:
         bar.close()
     return out
@@ -109,9 +108,13 @@ def _select(
 
 
 def run_study(
-    data: str | Path, config: StudyConfig, progress: Callable[[str, int], Iterable] | None = None
+    data: str | Path,
+    config: StudyConfig,
+    progress: Callable[[str, int], Iterable] | None = None,
+    executor: Executor | None = None,
 ) -> StudyResult:
-    """Run the study on a built dataset at ``data``. ``progress(label, total)`` may return a bar."""
+    """Run the study on a built dataset at ``data``. ``progress(label, total)`` may return a bar.
+    ``executor`` runs the training jobs (default: ``config.workers`` local processes)."""
     t_start = time.perf_counter()
     data = str(Path(data))
     cfg = config
@@ -194,7 +197,7 @@ def run_study(
             if neno[p.key]
         ]
     t0 = time.perf_counter()
-    out = _run_jobs(jobs, workers, progress, "training (grid)")
+    out = _run_jobs(jobs, workers, progress, "training (grid)", executor)
     res.timings["training_grid_s"] = time.perf_counter() - t0
 
     def indep_scores(C: float, group: str, voters: tuple[Pair, ...], t: Pair, split: str) -> np.ndarray:
@@ -287,7 +290,7 @@ def run_study(
             if training_pairs(s, t, cfg.pool)
         ]
         t0 = time.perf_counter()
-        out |= _run_jobs(jobs2, workers, progress, "training (shared, other scenarios)")
+        out |= _run_jobs(jobs2, workers, progress, "training (shared, other scenarios)", executor)
         res.timings["training_other_s"] = time.perf_counter() - t0
         hyper = dict(zip(("C", "lam_s", "lam_b"), g_s))
         for s in cfg.scenarios:

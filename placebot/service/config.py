@@ -24,7 +24,7 @@ from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import make_pose, rot_x, rot_y, rot_z, validate_pose
 from placebot.io.toml_file import read_toml
 from placebot.service.errors import ServiceConfigError
-from placebot.shapes.registry import AREA_NAMES, MESH_SUFFIXES, OBJECT_NAMES
+from placebot.shapes.registry import MESH_SUFFIXES, all_names
 from placebot.validation import check_int, check_positive
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
@@ -290,9 +290,9 @@ class AreaSettings:
         if Path(self.shape).suffix.lower() in MESH_SUFFIXES:
             if not Path(self.shape).is_file():
                 raise ServiceConfigError(f"areas.{self.name}.shape: mesh file {self.shape!r} does not exist")
-        elif self.shape not in AREA_NAMES:
+        elif self.shape not in all_names("area"):
             raise ServiceConfigError(
-                f"areas.{self.name}.shape {self.shape!r} is unknown; valid: {choices(AREA_NAMES)}, "
+                f"areas.{self.name}.shape {self.shape!r} is unknown; valid: {choices(all_names('area'))}, "
                 f"or a mesh file ({', '.join(MESH_SUFFIXES)})"
             )
         try:
@@ -336,9 +336,10 @@ pointing away from the base (turned the other way, the wrist runs into joint 5's
 
 
 def default_areas() -> tuple[AreaSettings, ...]:
-    """Every database area at its :data:`DEFAULT_AREA_POSES` pose."""
+    """Every database area at its :data:`DEFAULT_AREA_POSES` pose, then every library area at
+    :data:`DEFAULT_AREA_POSITION_M` (a request's ``T_base_area`` can say where it is)."""
     out = []
-    for n in AREA_NAMES:
+    for n in all_names("area"):
         t, rpy = DEFAULT_AREA_POSES.get(n, (DEFAULT_AREA_POSITION_M, (0.0, 0.0, 0.0)))
         out.append(AreaSettings(name=n, shape=n, T_base_area=pose_from_xyz_rpy(list(t), list(rpy), f"areas.{n}")))
     return tuple(out)
@@ -368,10 +369,10 @@ class DaemonConfig:
             raise ServiceConfigError(f"areas named twice: {choices(dup)}")
         for p in self.ranking.preload:
             o, sep, a = p.partition(":")
-            if not sep or o not in OBJECT_NAMES or a not in names:
+            if not sep or o not in all_names("object") or a not in names:
                 raise ServiceConfigError(
                     f"ranking.preload entry {p!r} must be 'object:area' with an object of "
-                    f"{choices(OBJECT_NAMES)} and a configured area of {choices(names)}"
+                    f"{choices(all_names('object'))} and a configured area of {choices(names)}"
                 )
         model = self.ranking.model_path(self.base_dir)
         if not model.is_file():

@@ -33,7 +33,7 @@ from placebot.service.stages.plan import plan_stage
 from placebot.service.stages.rank import rank_stage
 from placebot.service.stages.verify import eligible, verify_stage
 from placebot.shapes.base import Grasp, Shape
-from placebot.shapes.registry import OBJECT_NAMES, get_shape
+from placebot.shapes.registry import all_names, get_shape
 
 log = logging.getLogger(__name__)
 
@@ -55,10 +55,11 @@ class PlacePipeline:
         self.config, self.cache, self.planner, self.arm, self.gripper = config, cache, planner, arm, gripper
         self.stability = stability or StabilityConfig()
         self._areas: dict[str, Shape] = {}
+        objects = all_names("object")  # the database's and the library's (read at start)
         self.limits = RequestLimits(
-            objects=OBJECT_NAMES,
+            objects=objects,
             areas=config.area_names,
-            grasps={name: get_shape(name, "object").grasp_names for name in OBJECT_NAMES},
+            grasps={name: get_shape(name, "object").grasp_names for name in objects},
             max_bytes=config.service.max_request_bytes,
             max_top_k=config.ranking.max_top_k,
             default_top_k=config.ranking.default_top_k,
