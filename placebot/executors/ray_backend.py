@@ -22,6 +22,9 @@ from placebot.executors.process_pool import drain
 log = logging.getLogger(__name__)
 
 POLL_S = 0.2
+LOCAL_START_ATTEMPTS = 3
+"""A local instance's start is retried: on a loaded machine Ray's agent can miss the raylet's
+fixed start-up wait, and the raylet then exits."""
 ENV_PASSED = ("PLACEBOT_LIBRARY_DIR",)
 
 
@@ -56,15 +59,22 @@ class RayExecutor(Executor):
             if address:
                 kwargs["address"] = address
             else:
-                # a busy machine can take longer than Ray's 30 s to bring up a local raylet
-                os.environ.setdefault("RAY_raylet_start_wait_time_s", "180")
+                # a busy machine can take longer than Ray's defaults to bring up a local raylet
+                # and its agent (seen here with 20 jobs on 2 cores)
+                os.environ.setdefault("RAY_raylet_start_wait_time_s", "300")
+                os.environ.setdefault("RAY_agent_register_timeout_ms", "300000")
                 if workers:
                     kwargs["num_cpus"] = workers
-            try:
-                ray.init(**kwargs)
-            except (ConnectionError, RuntimeError, ValueError) as exc:
-                where = f"the Ray cluster at {address!r}" if address else "a local Ray instance"
-                raise ExecutorError(f"could not start or reach {where}: {exc}") from exc
+            for attempt in range(1 if address else LOCAL_START_ATTEMPTS):
+                try:
+                    ray.init(**kwargs)
+                    break
+                except Exception as exc:  # Ray raises bare Exception when a local raylet dies at start-up
+                    ray.shutdown()
+                    where = f"the Ray cluster at {address!r}" if address else "a local Ray instance"
+                    if address or attempt == LOCAL_START_ATTEMPTS - 1:
+                        raise ExecutorError(f"could not start or reach {where}: {exc}") from exc
+                    log.warning("starting %s failed (%s); trying again", where, exc)
             self._started = True
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.workers = min(workers, cpus) if workers else cpus
