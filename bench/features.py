@@ -1,6 +1,6 @@
 """Feature throughput: candidates per second on one core (issue 3's goal: 20,000/s, i.e. 1800
 candidates in under 0.1 s), for an object of 1000 points and an area of 5000, the fast path
-against the straightforward reference (``placebot.features.reference``) in the same run.
+against the straightforward reference (``tests/features_reference.py``) in the same run.
 
     .venv/bin/python bench/features.py               # about two minutes
     .venv/bin/python bench/features.py --repeats 7
@@ -36,9 +36,11 @@ import numpy as np
 
 from placebot.candidates.generate import generate_candidates
 from placebot.features import AreaIndex, FeatureConfig, featurize, point_clouds
-from placebot.features.reference import featurize_reference
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repo root: the test oracles in tests/
 from placebot.io.atomic import write_json_atomic
 from placebot.shapes.registry import get_shape
+from tests.features_reference import featurize_reference
 
 PAIRS = (("plate", "rack-1"), ("mug", "flat"), ("spoon", "pen-holder"), ("martini", "stemware-holder"))
 CANDIDATES = 1800

@@ -11,7 +11,7 @@ its top_k again: the cost of verification itself). Requests are ``execute: false
 
 Then (unless ``--execute-repeats 0``) the end-to-end goal itself: a daemon with the Zenoh arm
 and the Viper s850 planner, and the simulated cell at realtime_factor 0, both as processes on
-loopback Zenoh (``placebot.cli.cell_processes``); ``--execute-repeats`` execute requests per
+loopback Zenoh (``placebot.system``); ``--execute-repeats`` execute requests per
 pair and per top_k (5, the daemon's default, and 10), each in a fresh cell (the scene reset,
 the arm at the ready pose), the pairs preloaded; twice: with the verification cache off (every
 request simulates its candidates: what a pair's first request costs) and on (the daemon's
@@ -38,7 +38,7 @@ import numpy as np
 import zenoh
 
 from placebot.io.atomic import write_json_atomic
-from placebot.service.json_payload import dumps, loads
+from placebot.io.json_payload import dumps, loads
 
 PAIRS = (("martini", "stemware-holder"), ("plate", "rack-1"), ("spoon", "pen-holder"), ("mug", "flat"))
 STAGES = ("queue_s", "rank_s", "verify_s", "to_planning_s", "total_s", "round_trip_s")
@@ -99,10 +99,11 @@ EXEC_TOP_K = (5, 10)
 def _execute_bench(repeats: int, tmp: Path, cache: bool) -> dict:
     """to_first_trajectory_s and per-stage times of execute requests against daemon + cell,
     with the verification cache on or off."""
-    from placebot.cli.cell_processes import PlacebotProcess, ask_place, wait_token
-    from placebot.cli.cell_processes import free_port as fp
     from placebot.service.config import ZenohSettings
     from placebot.service.zenoh_session import open_session
+    from placebot.system.cell_client import ask_place
+    from placebot.system.process import PlacebotProcess, wait_token
+    from placebot.system.process import free_port as fp
 
     port, cport, prefix = fp(), fp(), f"bench-exec-{os.getpid()}"
     preload = json.dumps([f"{o}:{a}" for o, a in EXEC_PAIRS])

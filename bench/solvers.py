@@ -15,12 +15,16 @@ import argparse
 import json
 import os
 import platform
+import sys
 import time
 from pathlib import Path
 
 import numpy as np
 
-from placebot.learning import solve_shared_fast, solve_shared_qp
+from placebot.learning import solve_shared_fast
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repo root: the test oracles in tests/
+from tests.shared_qp_reference import solve_shared_qp
 
 
 def instance(r: int, n: int, p: int = 120, seed: int = 0):

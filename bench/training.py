@@ -19,6 +19,7 @@ import argparse
 import json
 import os
 import platform
+import sys
 import time
 from datetime import UTC, datetime
 from pathlib import Path
@@ -28,9 +29,12 @@ import numpy as np
 from placebot.dataset.pairs import STUDY_PAIRS, Pair
 from placebot.evaluation.scenarios import training_pairs
 from placebot.evaluation.study_data import cached_split
-from placebot.learning import solve_shared_fast, solve_shared_qp
+from placebot.learning import solve_shared_fast
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the repo root: the test oracles in tests/
 from placebot.learning.scaling import Standardizer
 from placebot.learning.train import train_model
+from tests.shared_qp_reference import solve_shared_qp
 
 HYPER = {"independent": {"C": 0.01}, "joint": {"C": 0.1}, "shared": {"C": 0.1, "lam_s": 0.1, "lam_b": 1.0}}
 

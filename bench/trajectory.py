@@ -30,6 +30,7 @@ from pathlib import Path
 
 import numpy as np
 import ruckig
+from cartesian_trajectory import cartesian_trajectory  # bench/cartesian_trajectory.py (this directory)
 from ruckig import DurationDiscretization, InputParameter, Result, Ruckig
 from ruckig import Trajectory as RuckigTrajectory
 
@@ -38,7 +39,7 @@ from placebot.io.atomic import write_json_atomic
 from placebot.motion.ik import InverseKinematics
 from placebot.motion.limits_config import MotionLimits
 from placebot.motion.robot_model import RobotModel
-from placebot.motion.trajectory import cartesian_trajectory, joint_trajectory, time_path
+from placebot.motion.trajectory import joint_trajectory, time_path
 
 
 class _Viper:

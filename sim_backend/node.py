@@ -39,9 +39,9 @@ from placebot.devices.arm_protocol import (
     encode_joint_state,
     node_error,
 )
+from placebot.io.json_payload import PayloadError, dumps, loads
 from placebot.io.shutdown import ShutdownRequest
 from placebot.service.config import ZenohSettings
-from placebot.service.json_payload import PayloadError, dumps, loads
 from placebot.service.zenoh_session import open_session
 from placebot.shapes.registry import get_shape
 from sim_backend.cell import SimCell, TrajectoryEvent

@@ -12,7 +12,7 @@ from placebot.devices.arm_protocol import GRIPPER_COMMANDS, decode_trajectory_re
 from placebot.devices.errors import ArmProtocolError, TrajectoryFormatError
 from placebot.devices.trajectory import JointTrajectory
 from placebot.errors import choices
-from placebot.service.json_payload import PayloadError, loads
+from placebot.io.json_payload import PayloadError, loads
 from sim_backend.errors import CommandError
 
 MAX_REQUEST_BYTES = 16 * 1024 * 1024

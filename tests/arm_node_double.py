@@ -20,7 +20,7 @@ from placebot.devices.arm_protocol import (
 )
 from placebot.devices.errors import ArmProtocolError, TrajectoryFormatError
 from placebot.devices.gripper import GripperState
-from placebot.service.json_payload import dumps, loads
+from placebot.io.json_payload import dumps, loads
 
 JOINTS = tuple(f"joint_{i}" for i in range(1, 7))
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import zenoh
 
-from placebot.service.json_payload import dumps, loads
+from placebot.io.json_payload import dumps, loads
 
 
 def free_port() -> int:

@@ -13,7 +13,7 @@ import pytest
 from service_harness import DaemonProcess, ask, free_port, session, toml_config
 
 from placebot.geometry.transforms import validate_pose
-from placebot.service.json_payload import dumps, loads
+from placebot.io.json_payload import dumps, loads
 from placebot.service.schemas import ERROR_REPLY_SCHEMA, PLACE_REPLY_SCHEMA, STATUS_SCHEMA
 
 pytestmark = pytest.mark.slow

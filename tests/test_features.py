@@ -2,6 +2,7 @@ import itertools
 
 import numpy as np
 import pytest
+from features_reference import featurize_reference, region_index_reference
 from scipy.spatial.transform import Rotation
 
 from placebot.candidates.generate import generate_candidates
@@ -22,7 +23,6 @@ from placebot.features.environment_signature import (
 )
 from placebot.features.errors import FeatureError
 from placebot.features.range_max import RangeMax2D
-from placebot.features.reference import featurize_reference, region_index_reference
 from placebot.features.regions import region_index, squared_norm
 from placebot.features.tree import PointTree, rank
 from placebot.geometry.transforms import make_pose, rot_x, rot_z

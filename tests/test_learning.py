@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shared_qp_reference import solve_shared_qp
 
 from placebot.learning import (
     LearningError,
     shared_objective,
     solve_shared_fast,
-    solve_shared_qp,
     svm_objective,
     train_independent,
     train_joint,

@@ -11,12 +11,13 @@ import sys
 import numpy as np
 import pinocchio as pin
 import pytest
+from dh_reference import dh_fk, dh_frames
 
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import make_pose, rot_x, rot_z
 from placebot.motion.errors import IKConfigError, JointError, JointLimitsError, RobotModelError, UnreachableError
 from placebot.motion.ik import IKConfig, InverseKinematics, closed_form_ik
-from placebot.motion.kinematics import VIPER_S850_DH, dh_fk, dh_frames
+from placebot.motion.kinematics import VIPER_S850_DH
 from placebot.motion.limits import VIPER_S850_JOINT_LIMITS, JointLimits
 from placebot.motion.robot_model import URDF_DIR, VIPER_S850_READY_Q, RobotModel
 

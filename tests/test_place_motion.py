@@ -314,11 +314,12 @@ def test_planner_keeps_the_scene_of_a_pair(planner, plate, rack):
 
 def test_the_daemons_planner_interface(robot):
     from placebot.devices.trajectory import JointTrajectory
-    from placebot.motion.planning.service_planner import PLANNER_NAME, ViperPlanner
-    from placebot.service.planner import GripperStep, TrajectoryStep, make_planner
+    from placebot.service.planner import GripperStep, TrajectoryStep
+    from placebot.service.planner_registry import make_planner
+    from placebot.service.viper_planner import PLANNER_NAME, ViperPlanner
 
     assert isinstance(make_planner(PLANNER_NAME, None), ViperPlanner)
-    assert isinstance(make_planner("placebot.motion.planning.service_planner:make_viper_planner", None), ViperPlanner)
+    assert isinstance(make_planner("placebot.service.viper_planner:make_viper_planner", None), ViperPlanner)
     mug, flat = get_shape("mug", "object"), get_shape("flat", "area")
     motion = ViperPlanner(robot).plan(VIPER_S850_READY_Q, mug, flat, T_BASE_FLAT, UPRIGHT, (mug.grasp,))
     assert [s.name for s in motion.steps] == ["approach", "descent", "release", "retreat"]

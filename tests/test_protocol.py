@@ -24,8 +24,8 @@ from placebot.devices.arm_protocol import (
 )
 from placebot.devices.errors import ArmProtocolError, TrajectoryFormatError
 from placebot.devices.trajectory import JointTrajectory
+from placebot.io.json_payload import PayloadError, dumps, loads
 from placebot.service.errors import RequestError
-from placebot.service.json_payload import PayloadError, dumps, loads
 from placebot.service.keys import ServiceKeys
 from placebot.service.protocol import ERROR_CODES, RequestLimits, error_reply, parse_place_request
 from placebot.service.schemas import ERROR_REPLY_SCHEMA, PLACE_REQUEST_SCHEMA, SERVICE_SCHEMAS

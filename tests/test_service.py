@@ -20,7 +20,8 @@ from placebot.service.errors import RequestError, ServiceConfigError
 from placebot.service.job import Job
 from placebot.service.pair_cache import PairCache
 from placebot.service.pipeline import PlacePipeline
-from placebot.service.planner import GripperStep, PlaceMotion, make_planner, planner_names, register_planner
+from placebot.service.planner import GripperStep, PlaceMotion
+from placebot.service.planner_registry import make_planner, planner_names, register_planner
 from placebot.service.protocol import parse_place_request
 from placebot.service.worker import Worker
 from placebot.shapes.registry import AREA_NAMES, get_shape

@@ -22,11 +22,11 @@ from placebot.devices.trajectory import JointTrajectory
 from placebot.devices.zenoh_arm import ZenohArm
 from placebot.devices.zenoh_gripper import ZenohGripper
 from placebot.geometry.transforms import make_pose, rot_z, validate_pose
+from placebot.io.json_payload import dumps, loads
 from placebot.motion.ik import InverseKinematics
 from placebot.motion.limits_config import MotionLimits
 from placebot.motion.robot_model import RobotModel
 from placebot.motion.trajectory import joint_trajectory
-from placebot.service.json_payload import dumps, loads
 from placebot.service.planner import GripperStep, PlaceMotion, TrajectoryStep
 from placebot.service.stages.execute import execute_stage
 from placebot.shapes.registry import get_shape

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 from service_harness import DaemonProcess, ask, free_port, session, toml_config
 
+from placebot.io.json_payload import loads
 from placebot.labels.preferences import preferred
-from placebot.service.json_payload import loads
 from placebot.shapes.registry import get_shape
 
 pytestmark = pytest.mark.slow

@@ -16,6 +16,7 @@ import pytest
 from ruckig import InputParameter, Result, Ruckig
 from ruckig import Trajectory as RuckigTrajectory
 
+from bench.cartesian_trajectory import cartesian_trajectory
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import make_pose, rot_x, rot_z
 from placebot.motion.errors import JointError, MotionLimitsError, TrajectoryError, UnreachableError
@@ -26,7 +27,6 @@ from placebot.motion.limits_config import (
 from placebot.motion.trajectory import (
     JointPath,
     TrajectorySamples,
-    cartesian_trajectory,
     check_samples,
     joint_trajectory,
     joint_waypoints_trajectory,

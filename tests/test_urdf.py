@@ -10,9 +10,10 @@ import sys
 import numpy as np
 import pinocchio as pin
 import pytest
+from dh_reference import dh_fk
 
 from placebot.geometry.transforms import matrix_from_quat
-from placebot.motion.kinematics import VIPER_S850_DH, dh_fk
+from placebot.motion.kinematics import VIPER_S850_DH
 from placebot.motion.limits import VIPER_S850_JOINT_LIMITS, VIPER_S850_JOINT_NAMES
 from placebot.motion.robot_model import URDF_DIR, VIPER_S850_READY_Q
 from placebot.physics._pybullet import connect_direct, pb

@@ -4,6 +4,7 @@ Each baseline turns a pair file's test candidates into scores (higher ranks firs
 learned model does, so that the same metrics apply. A registry maps names to baselines.
 """
 
-from placebot.baselines.base import BASELINES, Baseline, CandidateSet, get_baseline
+from placebot.baselines.base import Baseline, CandidateSet
+from placebot.baselines.registry import BASELINES, get_baseline
 
 __all__ = ["BASELINES", "Baseline", "CandidateSet", "get_baseline"]

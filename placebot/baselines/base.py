@@ -1,4 +1,4 @@
-"""The base of heuristic baselines, the candidate set they rank, and their registry."""
+"""The base of heuristic baselines and the candidate set they rank."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from placebot.errors import PlacebotError, choices
+from placebot.errors import PlacebotError
 
 
 class BaselineError(PlacebotError):
@@ -44,21 +44,3 @@ class Baseline(ABC):
     @abstractmethod
     def scores(self, cands: CandidateSet, seed: int) -> np.ndarray:
         """Scores (N,) float64, higher first; ``seed`` drives any random choice."""
-
-
-BASELINES: dict[str, Baseline] = {}
-
-
-def register(baseline: Baseline) -> Baseline:
-    BASELINES[baseline.name] = baseline
-    return baseline
-
-
-def get_baseline(name: str) -> Baseline:
-    import placebot.baselines.chance  # noqa: F401  (registration)
-    import placebot.baselines.flat_upright  # noqa: F401
-    import placebot.baselines.lowest_point  # noqa: F401
-
-    if name not in BASELINES:
-        raise BaselineError(f"unknown baseline {name!r}; valid: {choices(sorted(BASELINES))}")
-    return BASELINES[name]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from placebot.baselines.base import Baseline, CandidateSet, register
+from placebot.baselines.base import Baseline, CandidateSet
 
 
 class Chance(Baseline):
@@ -13,6 +13,3 @@ class Chance(Baseline):
 
     def scores(self, cands: CandidateSet, seed: int) -> np.ndarray:
         return np.random.default_rng(seed).random(len(cands.poses))
-
-
-register(Chance())

@@ -28,7 +28,7 @@ import warnings
 
 import numpy as np
 
-from placebot.baselines.base import Baseline, CandidateSet, register
+from placebot.baselines.base import Baseline, CandidateSet
 
 UPRIGHT = (0, 1)
 
@@ -96,6 +96,3 @@ class FlatUpright(Baseline):
     def scores(self, cands: CandidateSet, seed: int) -> np.ndarray:
         u = np.random.default_rng(seed).random(len(cands.poses))
         return self.on_flat(cands).astype(np.float64) + u
-
-
-register(FlatUpright())

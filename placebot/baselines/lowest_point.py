@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from placebot.baselines.base import Baseline, CandidateSet, register
+from placebot.baselines.base import Baseline, CandidateSet
 
 
 def placing_points(cands: CandidateSet) -> np.ndarray:
@@ -26,6 +26,3 @@ class LowestPoint(Baseline):
 
     def scores(self, cands: CandidateSet, seed: int) -> np.ndarray:
         return -placing_points(cands)[:, 2]
-
-
-register(LowestPoint())

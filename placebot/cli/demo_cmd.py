@@ -21,16 +21,10 @@ from pathlib import Path
 import numpy as np
 
 from placebot.cli.base import Command
-from placebot.cli.cell_processes import (
-    CellProcessError,
-    PlacebotProcess,
-    ask_place,
-    free_port,
-    ground_truth,
-    place_handing_over,
-    wait_token,
-)
 from placebot.io.atomic import check_writable_dir, write_json_atomic, write_text_atomic
+from placebot.system.cell_client import ask_place, ground_truth, place_handing_over
+from placebot.system.errors import CellProcessError
+from placebot.system.process import PlacebotProcess, free_port, wait_token
 
 DEFAULT_PLACEMENTS = ("martini:stemware-holder", "plate:rack-1", "plate:flat", "spoon:pen-holder")
 

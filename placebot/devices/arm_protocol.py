@@ -34,7 +34,7 @@ from placebot.devices.errors import ArmProtocolError
 from placebot.devices.gripper import GripperState
 from placebot.devices.trajectory import JointTrajectory
 from placebot.errors import choices
-from placebot.service.json_payload import PayloadError, loads
+from placebot.io.json_payload import PayloadError, loads
 
 TRAJECTORY_STATES: tuple[str, ...] = ("accepted", "executing") + TERMINAL_STATES
 GRIPPER_COMMANDS: tuple[str, ...] = ("open", "close")

@@ -31,7 +31,7 @@ from placebot.devices.arm_protocol import (
 from placebot.devices.errors import ArmLostError, ArmProtocolError, DeviceError, ExecutionError, StoppedError
 from placebot.devices.registry import register_device
 from placebot.devices.trajectory import JointTrajectory
-from placebot.service.json_payload import dumps
+from placebot.io.json_payload import dumps
 
 log = logging.getLogger(__name__)
 

@@ -12,7 +12,7 @@ from placebot.devices.errors import ArmProtocolError, GripperError
 from placebot.devices.gripper import Gripper, GripperState
 from placebot.devices.registry import register_device
 from placebot.devices.zenoh_arm import check_timeouts
-from placebot.service.json_payload import dumps
+from placebot.io.json_payload import dumps
 
 log = logging.getLogger(__name__)
 

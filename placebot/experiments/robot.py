@@ -55,14 +55,6 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
-from placebot.cli.cell_processes import (
-    PlacebotProcess,
-    ask_place,
-    free_port,
-    ground_truth,
-    place_handing_over,
-    wait_token,
-)
 from placebot.dataset.pairs import STUDY_PAIRS, Pair, parse_pairs
 from placebot.errors import choices
 from placebot.experiments.errors import ExperimentError
@@ -78,6 +70,8 @@ from placebot.experiments.paper import TABLE_V_PAIRS
 from placebot.experiments.perturbation import Perturbation, PerturbationBounds, perturb
 from placebot.experiments.report import table_markdown
 from placebot.io.atomic import check_writable_dir, write_json_atomic, write_text_atomic
+from placebot.system.cell_client import ask_place, ground_truth, place_handing_over
+from placebot.system.process import PlacebotProcess, free_port, wait_token
 from placebot.validation import check_int, check_nonnegative, check_positive
 
 log = logging.getLogger(__name__)

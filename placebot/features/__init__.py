@@ -38,7 +38,7 @@ Choices the paper leaves open:
   points); every other feature of an empty region (a column height, a side distance, a
   ratio) is -1, as in the paper.
 
-Two implementations compute these definitions. ``placebot.features.reference`` is the
+Two implementations compute these definitions. ``tests/features_reference.py`` is the
 straightforward one (every object point placed, every area point tested against every
 candidate); ``featurize`` is the fast one (``compute``): the object's points once per distinct
 rotation, the area's through an :class:`AreaIndex` (kd-tree walks for caging and signatures, a

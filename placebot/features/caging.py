@@ -14,7 +14,7 @@ meets the cage and could still beat the best known value of an extreme it overla
 of the leaves reached are tested one by one, exactly as the reference tests them. A point's
 zone and its offset from the centre are monotone functions of each coordinate (and rounding is
 monotone), so a box's corners bound its points' tests exactly: the result is the reference's
-(``placebot.features.reference``) to the last bit.
+(``tests/features_reference.py``) to the last bit.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ depends only on the rotation is computed once per distinct rotation
 :class:`~placebot.features.area_index.AreaIndex`, candidate by candidate in compiled loops: the
 contacts (:mod:`.contacts`), caging (:mod:`.caging`) and signatures (:mod:`.signatures`)
 modules say how each group stays equal to the straightforward
-:mod:`placebot.features.reference`. Memory is bounded by ``CHUNK`` times the object's points.
+the test oracle ``tests/features_reference.py``. Memory is bounded by ``CHUNK`` times the object's points.
 """
 
 from __future__ import annotations

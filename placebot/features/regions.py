@@ -5,7 +5,7 @@ Inclination theta in [0, 180] deg from +z and azimuth phi in [0, 360) deg from +
 give 4 x 8 regions Omega_ab, a = floor(theta / 45), b = floor(phi / 45), flattened as a*8+b.
 The bins are found by comparisons (dz against rho cos 45 deg, the signs of dx, dy, dy - dx and
 dx + dy) rather than by arccos and arctan2; a point on a boundary goes to the higher bin, as in
-:func:`placebot.features.reference.region_index_reference`. Everything here works on the three
+``region_index_reference`` (the test oracle ``tests/features_reference.py``). Everything here works on the three
 coordinates as separate one-dimensional arrays.
 """
 
@@ -47,7 +47,7 @@ def regions(dx: np.ndarray, dy: np.ndarray, dz: np.ndarray) -> tuple[np.ndarray,
 
     ``dy - dx`` and ``dx + dy`` have the signs of the comparisons ``dy >= dx`` and
     ``dy <= -dx`` (a float difference is zero only for equal numbers), so the regions are
-    exactly those of :func:`placebot.features.reference.region_index_reference`."""
+    exactly those of ``region_index_reference`` (the test oracle ``tests/features_reference.py``)."""
     rho = np.sqrt(dx * dx + dy * dy + dz * dz)
     c = rho * COS45
     d, s = dy - dx, dx + dy

@@ -104,8 +104,8 @@ def quat_from_matrix(R: np.ndarray) -> np.ndarray:
     else:
         s = np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2.0
         q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s]
-    q = np.asarray(q)
-    return q / np.linalg.norm(q)
+    qv = np.asarray(q)
+    return qv / np.linalg.norm(qv)
 
 
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:

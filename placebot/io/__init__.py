@@ -1,1 +1,1 @@
-"""File output helpers."""
+"""File and payload I/O helpers: atomic writes, TOML reading, strict JSON."""

@@ -5,7 +5,7 @@
 - :class:`CollisionScene` (arm, table, area and held object in one Pinocchio geometry model
   checked with coal), :func:`check_path`, :func:`check_translation`, :class:`CollisionConfig`,
   :class:`CellLayout`;
-- :func:`joint_trajectory`, :func:`cartesian_trajectory` (Ruckig, jerk-limited);
+- :func:`joint_trajectory` (Ruckig, jerk-limited);
 - :func:`plan_place`, :class:`PlacePlanner`, :class:`PlaceConfig`, :class:`PlacePlan`.
 
 The names are loaded on first use, so importing ``placebot.motion.errors`` stays light.
@@ -30,7 +30,6 @@ _EXPORTS: dict[str, str] = {
     "check_path": "placebot.motion.collision.path",
     "check_translation": "placebot.motion.collision.swept",
     "joint_trajectory": "placebot.motion.trajectory",
-    "cartesian_trajectory": "placebot.motion.trajectory",
     "plan_place": "placebot.motion.planning.place",
     "PlacePlanner": "placebot.motion.planning.place",
     "PlaceConfig": "placebot.motion.planning.config",

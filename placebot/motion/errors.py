@@ -12,7 +12,14 @@ class RobotModelError(MotionError):
 
 
 class JointError(MotionError):
-    """A joint vector has the wrong length, is not finite, or lies outside the joint limits."""
+    """A joint vector has the wrong length, is not finite, or lies outside the joint limits.
+
+    ``detail``: the message without the words that name the error's kind (e.g. without its
+    leading ``joint limit at``), for a caller that names the kind itself."""
+
+    def __init__(self, message: str, detail: str | None = None) -> None:
+        super().__init__(message)
+        self.detail = message if detail is None else detail
 
 
 class UnreachableError(MotionError):
@@ -25,6 +32,14 @@ class CollisionError(MotionError):
 
 class TrajectoryError(MotionError):
     """A trajectory could not be computed within the limits, or the limits are malformed."""
+
+
+class PositionLimitError(TrajectoryError):
+    """A trajectory would leave a joint's position limits (e.g. it overshoots from its start velocity)."""
+
+
+class ConfigurationFlipError(TrajectoryError):
+    """A joint path jumps between two samples: a singularity or a configuration flip on the path."""
 
 
 class PlanningError(MotionError):

@@ -49,7 +49,13 @@ import pinocchio as pin
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import rotation_angle, validate_pose
 from placebot.motion.chain_fk import ChainFK
-from placebot.motion.errors import IKConfigError, JointError, RobotModelError, TrajectoryError, UnreachableError
+from placebot.motion.errors import (
+    ConfigurationFlipError,
+    IKConfigError,
+    JointError,
+    RobotModelError,
+    UnreachableError,
+)
 from placebot.motion.kinematics import VIPER_S850_DH, DHTable
 from placebot.motion.limits import LIMIT_TOLERANCE_RAD
 from placebot.motion.robot_model import RobotModel
@@ -345,7 +351,7 @@ class InverseKinematics:
             step = np.abs(q - prev)
             j = int(np.argmax(step))
             if step[j] > max_joint_step_rad:
-                raise TrajectoryError(
+                raise ConfigurationFlipError(
                     f"the joint path jumps at {where}: joint {lim.names[j]!r} moves {math.degrees(step[j]):.2f} deg "
                     f"from the previous sample, more than {math.degrees(max_joint_step_rad):.2f} deg "
                     "(a singularity or a configuration flip on the path)"
@@ -353,10 +359,11 @@ class InverseKinematics:
             bad = (q < lo - tol) | (q > hi + tol)
             if bad.any():
                 j = int(np.flatnonzero(bad)[0])
-                raise JointError(
-                    f"joint limit at {where} of the path: joint {lim.names[j]!r} = {math.degrees(q[j]):.2f} deg is "
+                detail = (
+                    f"{where} of the path: joint {lim.names[j]!r} = {math.degrees(q[j]):.2f} deg is "
                     f"outside [{math.degrees(lo[j]):.2f}, {math.degrees(hi[j]):.2f}] deg"
                 )
+                raise JointError(f"joint limit at {detail}", detail=detail)
             out[i] = np.clip(q, lo, hi)
             prev = out[i]
         # the closed form is the DH table's; check every sample on the model (vectorized) and
@@ -366,7 +373,7 @@ class InverseKinematics:
         pos = np.linalg.norm(got[:, :3, 3] - T[:, :3, 3], axis=1)
         rot = rotation_angle(got[:, :3, :3], T[:, :3, :3])
         cfg = self.config
-        for i in np.flatnonzero((pos > cfg.refine_position_m) | (rot > cfg.refine_rotation_rad)):
+        for i in np.flatnonzero((pos > cfg.refine_position_m) | (rot > cfg.refine_rotation_rad)).tolist():
             q, p_err, r_err = self._refine(out[i], pin.SE3(T[i][:3, :3], T[i][:3, 3]), fid)
             if p_err > cfg.position_tol_m or r_err > cfg.rotation_tol_rad:
                 what = "q_start is not at the first pose" if i == 0 else f"no IK solution at sample {i} of {n - 1}"

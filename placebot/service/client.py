@@ -5,8 +5,8 @@ from __future__ import annotations
 import logging
 from typing import Any
 
+from placebot.io.json_payload import PayloadError, dumps, loads
 from placebot.service.errors import NoReplyError
-from placebot.service.json_payload import PayloadError, dumps, loads
 from placebot.service.keys import ServiceKeys
 
 log = logging.getLogger(__name__)

@@ -21,16 +21,16 @@ from placebot.devices.arm import Arm
 from placebot.devices.gripper import Gripper
 from placebot.devices.registry import make_device
 from placebot.features import FEATURE_VERSION
+from placebot.io.json_payload import dumps
 from placebot.io.shutdown import ShutdownRequest
 from placebot.learning.model import load_model
 from placebot.service.config import DaemonConfig
 from placebot.service.errors import RequestError
 from placebot.service.job import Job
-from placebot.service.json_payload import dumps
 from placebot.service.keys import ServiceKeys
 from placebot.service.pair_cache import PairCache
 from placebot.service.pipeline import PlacePipeline
-from placebot.service.planner import make_planner
+from placebot.service.planner_registry import make_planner
 from placebot.service.protocol import error_reply, parse_place_request
 from placebot.service.sd_notify import Notifier, WatchdogPinger, watchdog_period_s
 from placebot.service.worker import Worker

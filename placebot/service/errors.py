@@ -35,3 +35,16 @@ class RequestError(ServiceError):
 
 class NoReplyError(ServiceError):
     """The client got no reply: no daemon answers at the endpoint, or it took too long."""
+
+
+class PlanningFailedError(RequestError):
+    """``planning_failed``: no candidate could be planned; ``reasons`` holds each attempt's reason
+    (``rank R: why``), in order, so that a caller combines them without reading the message."""
+
+    def __init__(self, reasons: list[str], request_id: str | None = None) -> None:
+        super().__init__(
+            "planning_failed",
+            f"no placement could be planned ({len(reasons)} tried): " + "; ".join(reasons),
+            request_id,
+        )
+        self.reasons = tuple(reasons)

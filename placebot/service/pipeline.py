@@ -23,7 +23,7 @@ from placebot.devices.gripper import Gripper
 from placebot.physics.config import StabilityConfig
 from placebot.ranking import RankedPlacement, Verification
 from placebot.service.config import DaemonConfig
-from placebot.service.errors import RequestError
+from placebot.service.errors import PlanningFailedError, RequestError
 from placebot.service.pair_cache import PairCache
 from placebot.service.planner import Planner
 from placebot.service.protocol import ANY_GRASP, PlaceRequest, RequestLimits
@@ -223,10 +223,10 @@ class PlacePipeline:
                 return checks, i, motion, attempts + n
             except RequestError as exc:
                 timings["plan_s"] += time.perf_counter() - t
-                if exc.code != "planning_failed":
+                if not isinstance(exc, PlanningFailedError):
                     raise
                 attempts += min(len(valid), max_attempts - attempts)
-                reasons.append(exc.message.split(" tried): ", 1)[-1])
+                reasons.append("; ".join(exc.reasons))
             if attempts >= max_attempts:
                 break
         if not any_valid:

@@ -3,23 +3,21 @@ held object, the grasps it may be held in, the area, the area's pose and a place
 :class:`PlaceMotion` (joint trajectories and gripper actions, in order, and the grasp it
 holds the object in) or ``placebot.motion.errors.PlanningError`` with the reason.
 
-The Viper s850 planner (Pinocchio IK, collision checks, Ruckig) lives in ``placebot.motion``
-and registers itself with :func:`register_planner`; configuration names it by that name, or
-by ``"module:attribute"`` of any factory ``(config) -> Planner``. ``"none"`` is no planner.
+The Viper s850 planner (Pinocchio IK, collision checks, Ruckig in ``placebot.motion``) is
+:mod:`placebot.service.viper_planner`; configuration names a planner as registered in
+:mod:`placebot.service.planner_registry`.
 """
 
 from __future__ import annotations
 
-import importlib
 from abc import ABC, abstractmethod
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from placebot.devices.trajectory import JointTrajectory
-from placebot.errors import PlacebotError, choices
+from placebot.errors import choices
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.base import Grasp, Shape
 
@@ -85,55 +83,3 @@ class Planner(ABC):
         in one of ``grasps`` (the grasp it is held in, or several for the planner to choose
         from, in order of preference). Raises ``PlanningError`` naming the failing segment
         and why."""
-
-
-_PLANNERS: dict[str, Callable[[Any], Planner]] = {}
-_BUILTIN: dict[str, str] = {"viper-s850": "placebot.motion.planning.service_planner"}
-"""Planners that ship with placebot: name -> the module that registers it (imported on use)."""
-
-
-def _load_builtin(name: str | None = None) -> None:
-    for n, module in _BUILTIN.items():
-        if (name is None or n == name) and n not in _PLANNERS:
-            importlib.import_module(module)
-
-
-def register_planner(name: str, factory: Callable[[Any], Planner]) -> None:
-    """Make ``factory(config) -> Planner`` available as ``planning.planner = name``."""
-    if name == "none" or ":" in name:
-        raise ServiceConfigError(
-            f"a planner cannot be registered as {name!r} ('none' and 'module:attribute' are reserved)"
-        )
-    _PLANNERS[name] = factory
-
-
-def planner_names() -> tuple[str, ...]:
-    _load_builtin()
-    return ("none",) + tuple(sorted(_PLANNERS))
-
-
-def make_planner(name: str, config: Any) -> Planner | None:
-    """The planner configured as ``name`` (None for ``"none"``)."""
-    if name == "none":
-        return None
-    if name in _BUILTIN:
-        _load_builtin(name)
-    if name in _PLANNERS:
-        factory = _PLANNERS[name]
-    elif ":" in name:
-        module, _, attr = name.partition(":")
-        try:
-            factory = getattr(importlib.import_module(module), attr)
-        except (ImportError, AttributeError) as exc:
-            raise ServiceConfigError(f"planning.planner {name!r} cannot be imported: {exc}") from exc
-    else:
-        raise ServiceConfigError(f"unknown planner {name!r}; valid: {choices(planner_names())}, or 'module:attribute'")
-    try:
-        planner = factory(config)
-    except PlacebotError:
-        raise
-    except Exception as exc:
-        raise ServiceConfigError(f"planning.planner {name!r} could not be made: {type(exc).__name__}: {exc}") from exc
-    if not isinstance(planner, Planner):
-        raise ServiceConfigError(f"planning.planner {name!r} made a {type(planner).__name__}, not a Planner")
-    return planner

@@ -32,8 +32,8 @@ import numpy as np
 from placebot.errors import choices
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import validate_pose
+from placebot.io.json_payload import PayloadError, loads
 from placebot.service.errors import RequestError
-from placebot.service.json_payload import PayloadError, loads
 
 ERROR_CODES: dict[str, str] = {
     "bad_json": "the payload is not UTF-8 JSON",

@@ -51,10 +51,12 @@ from placebot.motion.collision.result import Collision
 from placebot.motion.collision.scene import CollisionScene
 from placebot.motion.collision.swept import check_translation
 from placebot.motion.errors import (
+    ConfigurationFlipError,
     JointError,
     MotionError,
     PlaceConfigError,
     PlanningError,
+    PositionLimitError,
     TrajectoryError,
     UnreachableError,
 )
@@ -77,25 +79,24 @@ class _Rejected(Exception):
 
     def __init__(self, segment: str, kind: str, details: str) -> None:
         # a collision's details already say "collision between ..."
-        super().__init__(f"{segment}: {details}" if details.startswith(kind) else f"{segment}: {kind}: {details}")
+        super().__init__(f"{segment}: {details}" if kind == "collision" else f"{segment}: {kind}: {details}")
         self.segment, self.kind = segment, kind
 
 
 def _reason(exc: MotionError) -> str:
+    """The kind of a failed segment, from the error's class."""
     if isinstance(exc, UnreachableError):
         return "unreachable"
-    if isinstance(exc, JointError):
+    if isinstance(exc, (JointError, PositionLimitError)):
         return "joint limit"
-    if isinstance(exc, TrajectoryError) and "position limits" in str(exc):
-        return "joint limit"
-    if isinstance(exc, TrajectoryError) and "jumps" in str(exc):
+    if isinstance(exc, ConfigurationFlipError):
         return "configuration flip"
     return "trajectory"
 
 
-def _strip(message: str) -> str:
-    """A nested error message without a leading ``joint limit`` already named by its kind."""
-    return message[len("joint limit at ") :] if message.startswith("joint limit at ") else message
+def _details(exc: MotionError) -> str:
+    """The error's message without the words its kind already says (a joint error's ``detail``)."""
+    return exc.detail if isinstance(exc, JointError) else str(exc)
 
 
 class PlacePlanner:
@@ -245,7 +246,7 @@ class PlacePlanner:
                 try:
                     tracked.append(self.ik.track(line, q_pre, "tcp", cfg.max_line_joint_step_rad))
                 except MotionError as exc:
-                    raise _Rejected("descent", _reason(exc), _strip(str(exc))) from None
+                    raise _Rejected("descent", _reason(exc), _details(exc)) from None
             return tracked[0]
 
         def sweep(key: object, segment: str, q_start: np.ndarray, d: np.ndarray, mode: str, back: bool) -> None:
@@ -258,8 +259,9 @@ class PlacePlanner:
                         segment, "collision", self._where(hit, joints()[::-1] if back else joints(), s_of(joints()))
                     )
                 )
-            if sweeps[key] is not None:
-                raise sweeps[key]
+            rejected = sweeps[key]
+            if rejected is not None:
+                raise rejected
 
         def s_of(qs: np.ndarray) -> np.ndarray:
             return np.linspace(0.0, 1.0, len(qs))

@@ -1,16 +1,15 @@
-"""Jerk-limited, time-optimal joint trajectories (Ruckig) and timed straight-line tool segments.
+"""Jerk-limited, time-optimal joint trajectories (Ruckig) and timed joint paths.
 
 - :func:`joint_trajectory`: point to point in joint space, every joint synchronized, from any
   start state within the limits to rest; :func:`joint_waypoints_trajectory` stops at each of
   several waypoints.
-- :func:`cartesian_trajectory`: the tool on a straight line (approach, insert, retreat),
-  inverse kinematics at every step, the joint path timed within the same limits.
+- :func:`time_path`: a joint path (:class:`JointPath`, e.g. the place motion's straight tool
+  line solved by inverse kinematics) timed within the same limits.
 - Every trajectory (:class:`Trajectory`) lasts a whole number of controller cycles, ends at
   rest exactly at its goal and samples as ``(t, q, qd, qdd, qddd)`` at the controller rate.
 """
 
 from placebot.motion.trajectory.base import Trajectory, TrajectorySamples, sample_times
-from placebot.motion.trajectory.cartesian import cartesian_trajectory
 from placebot.motion.trajectory.check import check_samples
 from placebot.motion.trajectory.joint import joint_trajectory, joint_waypoints_trajectory
 from placebot.motion.trajectory.joint_path import JointPath
@@ -25,7 +24,6 @@ __all__ = [
     "PiecewiseJerkTrajectory",
     "Trajectory",
     "TrajectorySamples",
-    "cartesian_trajectory",
     "check_samples",
     "interpolate_line",
     "joint_trajectory",

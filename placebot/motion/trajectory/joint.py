@@ -81,7 +81,7 @@ def joint_waypoints_trajectory(
     through intermediate waypoints only with a remote service, which placebot does not use).
     Arguments as :func:`joint_trajectory`."""
     try:
-        W = list(waypoints)  # type: ignore[call-overload]
+        W = list(waypoints)  # type: ignore[arg-type]  # any iterable; TypeError otherwise
     except TypeError:
         raise TrajectoryError(
             f"waypoints must be a sequence of configurations (W, 6) [rad], got {waypoints!r}"

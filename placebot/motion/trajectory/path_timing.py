@@ -141,7 +141,8 @@ def time_path(path: JointPath, limits: MotionLimits) -> PathTrajectory:
     fine_a = np.clip(np.linspace(fa0 - FINE_HALF_WIDTH, fa0 + FINE_HALF_WIDTH, FINE_STEPS), 1e-3, 1.0)
     fine = best_of(fine_v, fine_a)
     _, fv, fa = fine if fine is not None and fine[0] <= coarse[0] else coarse
-    vaj = tuple(float(x) for x in path_speed_limits(Q1, Q2, Q3, vel, acc, jerk, fv, fa))
+    v_max, a_max, j_max = (float(x) for x in path_speed_limits(Q1, Q2, Q3, vel, acc, jerk, fv, fa))
+    vaj = (v_max, a_max, j_max)
     if not all(np.isfinite(vaj)):  # cannot happen: (fv, fa) was feasible in the search
         raise TrajectoryError(f"path speed fractions ({fv}, {fa}) turned infeasible")
     log.debug("path timing: V %.4g /s, A %.4g /s^2, J %.4g /s^3 (fractions %.3f, %.3f)", *vaj, fv, fa)

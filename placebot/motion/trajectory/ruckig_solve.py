@@ -16,7 +16,7 @@ import numpy as np
 from ruckig import DurationDiscretization, InputParameter, Result, Ruckig, RuckigError
 from ruckig import Trajectory as RuckigTrajectory
 
-from placebot.motion.errors import TrajectoryError
+from placebot.motion.errors import PositionLimitError, TrajectoryError
 from placebot.motion.limits_config import joint_name
 from placebot.motion.trajectory.piecewise_jerk import PiecewiseJerkTrajectory
 
@@ -71,7 +71,7 @@ def ruckig_rest_to_rest(
     if q_min is not None and q_max is not None:
         for i, ext in enumerate(traj.position_extrema):
             if ext.min < q_min[i] or ext.max > q_max[i]:
-                raise TrajectoryError(
+                raise PositionLimitError(
                     f"the motion of {joint_name(i)} spans [{ext.min:.6g}, {ext.max:.6g}] rad (it overshoots from its "
                     f"start velocity), outside its position limits [{q_min[i]:.6g}, {q_max[i]:.6g}] rad"
                 )

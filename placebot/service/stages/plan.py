@@ -10,7 +10,7 @@ import numpy as np
 
 from placebot.motion.errors import MotionError
 from placebot.ranking import RankedPlacement
-from placebot.service.errors import RequestError
+from placebot.service.errors import PlanningFailedError
 from placebot.service.planner import PlaceMotion, Planner
 from placebot.shapes.base import Grasp, Shape
 
@@ -31,7 +31,7 @@ def plan_stage(
 ) -> tuple[int, PlaceMotion, int]:
     """(index into ``ranked`` of the planned one, its motion, attempts made). Tries up to
     ``max_attempts`` of ``candidates`` in order, holding the object in one of ``grasps``;
-    raises ``RequestError("planning_failed")`` listing every attempt's reason.
+    raises :class:`PlanningFailedError` (``planning_failed``) listing every attempt's reason.
     ``checkpoint()`` runs before each attempt (it raises to abandon the request)."""
     reasons = []
     for attempt, i in enumerate(candidates[:max_attempts], start=1):
@@ -41,6 +41,4 @@ def plan_stage(
         except MotionError as exc:
             log.info("planning rank %d failed: %s", ranked[i].rank, exc)
             reasons.append(f"rank {ranked[i].rank}: {exc}")
-    raise RequestError(
-        "planning_failed", f"no placement could be planned ({len(reasons)} tried): " + "; ".join(reasons)
-    )
+    raise PlanningFailedError(reasons)

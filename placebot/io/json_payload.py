@@ -1,4 +1,4 @@
-"""Strict JSON for Zenoh payloads: UTF-8, no NaN or Infinity, no duplicate keys.
+"""Strict JSON for wire payloads (Zenoh messages): UTF-8, no NaN or Infinity, no duplicate keys.
 
 Python's ``json`` reads ``NaN``, ``Infinity`` and ``-Infinity`` by default and writes them
 too; neither is JSON. Here reading them is an error naming the token, as is a number too large

@@ -1,4 +1,4 @@
-"""REFERENCE solver of Eq. 2: the quadratic program written out as in the paper and handed to
+"""Test oracle: the reference solver of Eq. 2 the quadratic program written out as in the paper and handed to
 PIQP (interior point, through ``qpsolvers``).
 
 Variables, stacked in this order (``N = sum_i n_i``)::
@@ -10,7 +10,8 @@ Variables, stacked in this order (``N = sum_i n_i``)::
          1 - y_ij (x_ij . (S_i + B_i) + b_i) <= xi_ij,  xi >= 0.
 
 Exact but slow for large problems (the hinge rows are dense: ``2p+2`` entries each); use
-:mod:`placebot.learning.shared_fast` for the full data set.
+:mod:`placebot.learning.shared_fast` for the full data set (``tests/test_learning.py`` checks
+it against this one, ``bench/solvers.py`` times both).
 """
 
 from __future__ import annotations

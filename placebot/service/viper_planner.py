@@ -1,9 +1,8 @@
 """The daemon's place planner for the Viper s850: :class:`placebot.service.planner.Planner` on
-top of :class:`PlacePlanner`.
+top of :class:`placebot.motion.planning.place.PlacePlanner`.
 
-The daemon's configuration selects it as ``planning.planner = "viper-s850"`` once this module
-is imported (it registers itself), or without any import as
-``"placebot.motion.planning.service_planner:make_viper_planner"``. Each plan becomes a
+The daemon's configuration selects it as ``planning.planner = "viper-s850"``
+(:mod:`placebot.service.planner_registry`). Each plan becomes a
 :class:`~placebot.service.planner.PlaceMotion`: the approach, the descent and the retreat as
 joint trajectories (the controller-rate samples, with their velocities) and the release as a
 gripper step that opens to the plan's release width. Given one grasp it plans with it; given
@@ -22,7 +21,7 @@ from placebot.motion.planning.grasp_choice import plan_with_any_grasp
 from placebot.motion.planning.place import PlacePlanner
 from placebot.motion.planning.plan import PlacePlan
 from placebot.motion.robot_model import RobotModel
-from placebot.service.planner import GripperStep, PlaceMotion, Planner, Step, TrajectoryStep, register_planner
+from placebot.service.planner import GripperStep, PlaceMotion, Planner, Step, TrajectoryStep
 from placebot.shapes.base import Grasp, Shape
 
 PLANNER_NAME = "viper-s850"
@@ -78,6 +77,3 @@ class ViperPlanner(Planner):
 def make_viper_planner(config: Any = None) -> ViperPlanner:
     """The factory the daemon calls with its configuration (not used: the defaults apply)."""
     return ViperPlanner()
-
-
-register_planner(PLANNER_NAME, make_viper_planner)

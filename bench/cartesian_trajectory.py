@@ -1,4 +1,6 @@
-"""Straight-line tool motions (approach, insert, retreat) as timed joint trajectories.
+"""Bench-only: straight-line tool motions as timed joint trajectories (bench/trajectory.py times
+them; tests/test_trajectory.py checks them). The place motion itself solves its line with
+``InverseKinematics.track`` and times it with ``time_path`` (placebot.motion.planning.place).
 
 The tool pose is interpolated along the line (:mod:`placebot.motion.trajectory.line`) in
 steps of at most ``step_m`` and ``step_rad``; inverse kinematics is solved at every step from
@@ -21,7 +23,7 @@ from numpy.typing import ArrayLike
 
 from placebot.errors import PlacebotError
 from placebot.geometry.transforms import rotation_angle, validate_pose
-from placebot.motion.errors import TrajectoryError
+from placebot.motion.errors import ConfigurationFlipError, TrajectoryError
 from placebot.motion.limits_config import MotionLimits, joint_name
 from placebot.motion.trajectory.base import Trajectory
 from placebot.motion.trajectory.check import check_samples
@@ -111,7 +113,7 @@ def cartesian_trajectory(
         step = np.abs(q - qs[-1])
         j = int(np.argmax(step))
         if step[j] > max_joint_step_rad:
-            raise TrajectoryError(
+            raise ConfigurationFlipError(
                 f"the joint path jumps at sample {i} of {N} (s = {s[i]:.4f}): {joint_name(j)} moves {step[j]:.4g} rad "
                 f"from sample {i - 1}, more than max_joint_step_rad = {max_joint_step_rad:g} rad (a configuration "
                 "flip or a singularity on the line)"

@@ -1,4 +1,4 @@
-"""The straightforward reference implementation of the 120 features (feature version 1).
+"""Test oracle: the straightforward reference implementation of the 120 features (feature version 1).
 
 This is the first implementation, kept unchanged as the definition the fast path in
 ``placebot.features.compute`` is tested against (``tests/test_features.py``) and timed against
