@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from typing import Any
 
 from placebot.cli.base import Command
 from placebot.io.atomic import write_json_atomic
@@ -31,7 +32,7 @@ class ShapesCommand(Command):
 
     def run(self, args: argparse.Namespace) -> int:
         if args.shapes_cmd == "list":
-            rows = [
+            rows: list[dict[str, Any]] = [
                 {"name": n, "kind": f.kind, "description": f.description, "params": f.params_json()}
                 for n, f in families().items()
             ]

@@ -60,7 +60,8 @@ class TrainCommand(Command):
     def run(self, args: argparse.Namespace) -> int:
         pairs = parse_pairs(args.train_pairs)
         tasks, digest = load_tasks(args.data, pairs, "train")
-        hyper, selection = {"C": args.C, "lam_s": args.lam_s, "lam_b": args.lam_b}, {}
+        hyper: dict = {"C": args.C, "lam_s": args.lam_s, "lam_b": args.lam_b}
+        selection: dict = {}
         if args.select:
             hyper, selection = select_hyper(args.data, pairs, args.method, args.workers)
             print(f"chose {hyper} by leave-one-task-out on the training splits", file=sys.stderr)

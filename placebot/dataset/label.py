@@ -62,7 +62,7 @@ def job_digest(pair: Pair, split: str, seed: int, settings: LabelSettings) -> st
         "object_params": obj.params,
         "area_params": area.params,
         "settings": settings.to_json(),
-        "rule": (rule_for(pair.object, pair.area).describe() if rule_for(pair.object, pair.area) else None),
+        "rule": rule.describe() if (rule := rule_for(pair.object, pair.area)) else None,
     }
     return hashlib.sha256(json.dumps(doc, sort_keys=True, default=str).encode()).hexdigest()[:32]
 
@@ -144,7 +144,7 @@ def label_pair(
         "preferred_and_stable": int(valid.sum()),
         "preferred": int(pref.sum()),
         "valid": int(valid.sum()),
-        "rule": rule_for(pair.object, pair.area).describe() if rule_for(pair.object, pair.area) else "stable",
+        "rule": rule.describe() if (rule := rule_for(pair.object, pair.area)) else "stable",
     }
     if stats["valid"] == 0:
         if stats["collision_free"] == 0:

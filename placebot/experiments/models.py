@@ -44,7 +44,16 @@ def train_neno_model(data: Path, pair: Pair, out_dir: Path) -> Path:
             f"{pair.key} has no NENO training pairs (no study pair shares neither its object nor its area)"
         )
     tasks, digest = load_tasks(data, train, "train")
-    model = train_model(tasks, "shared", FEATURE_VERSION, digest, tol=NENO_TOL, **NENO_HYPER)
+    model = train_model(
+        tasks,
+        "shared",
+        FEATURE_VERSION,
+        digest,
+        NENO_HYPER["C"],
+        NENO_HYPER["lam_s"],
+        NENO_HYPER["lam_b"],
+        tol=NENO_TOL,
+    )
     path = model.save(out_dir / f"neno__{pair.stem}.npz")
     log.info("NENO model of %s: %d training pairs, saved %s", pair.key, len(train), path)
     return path

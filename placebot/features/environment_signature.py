@@ -103,7 +103,7 @@ def _environment(
     xyz: np.ndarray,
     p: np.ndarray,
     r2: np.ndarray,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     n = len(p)
     counts = np.empty((n, BINS))
     nearest = np.empty((n, BINS))

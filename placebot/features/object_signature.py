@@ -62,8 +62,8 @@ def object_signatures(
         base[r] = reg.counts
     pts = idx[rot]  # (C,S)
     world = q[rot[:, None], pts] + t[:, None, :]  # as the reference: rotated points plus translation
-    rho, reg = region_index(world - p[:, None, :])
-    flat = (np.arange(n)[:, None] * BINS + reg)[valid[rot]]
+    rho, region = region_index(world - p[:, None, :])
+    flat = (np.arange(n)[:, None] * BINS + region)[valid[rot]]
     counts = base[rot] + np.bincount(flat, weights=uncertain[rot][valid[rot]], minlength=n * BINS).reshape(n, BINS)
     c_ab = np.full(n * BINS, -np.inf)
     np.maximum.at(c_ab, flat, rho[valid[rot]])

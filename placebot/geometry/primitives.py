@@ -8,6 +8,7 @@ true circle (``circumscribe=True`` makes the polygon's inner radius equal the tr
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from placebot.geometry.convex import ConvexPart
 from placebot.geometry.transforms import transform_points
@@ -68,16 +69,16 @@ def cylinder(
 
 
 def rod(
-    p0: np.ndarray,
-    p1: np.ndarray,
+    p0: ArrayLike,
+    p1: ArrayLike,
     radius_m: float,
     segments: int = 12,
     name: str = "rod",
     circumscribe: bool = False,
 ) -> ConvexPart:
     """A cylinder of ``radius_m`` whose axis runs from point ``p0`` to ``p1`` [m]."""
-    p0, p1 = np.asarray(p0, float), np.asarray(p1, float)
-    axis = p1 - p0
+    a, b = np.asarray(p0, float), np.asarray(p1, float)
+    axis = b - a
     length = float(np.linalg.norm(axis))
     z = axis / length
     helper = np.array([1.0, 0.0, 0.0]) if abs(z[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
@@ -86,7 +87,7 @@ def rod(
     y = np.cross(z, x)
     T = np.eye(4)
     T[:3, :3] = np.stack([x, y, z], axis=1)
-    T[:3, 3] = p0
+    T[:3, 3] = a
     return cylinder(radius_m, length, segments, T, name, circumscribe)
 
 

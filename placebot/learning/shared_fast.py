@@ -106,7 +106,7 @@ def solve_shared_fast(
     V = np.zeros((r, p))
     zeta = np.zeros((r, p))
 
-    best = (np.inf, None)
+    best: tuple[float, tuple[np.ndarray, np.ndarray, np.ndarray] | None] = (np.inf, None)
     D_best, gap, rel = -np.inf, np.inf, np.inf
     status, it = "max_iter", 0
     rp_norm = dp_norm = np.nan
@@ -168,7 +168,9 @@ def solve_shared_fast(
         raise LearningError(
             f"ADMM did not reach relative duality gap {tol:g} in {max_iter} iterations (reached {rel:.3g})"
         )
-    obj, (S, B, b) = best
+    obj, solution = best
+    assert solution is not None  # the first iteration records one
+    S, B, b = solution
     return SharedResult(
         S=S,
         B=B,

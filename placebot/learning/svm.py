@@ -46,6 +46,7 @@ def train_svm(X: np.ndarray, y: np.ndarray, C: float, *, tol: float = 1e-6, max_
         LearningError: malformed data or ``C``.
     """
     res = solve_shared_fast([X], [y], C, 0.0, 0.0, tol=tol, max_iter=max_iter)
+    assert res.duality_gap is not None and res.relative_gap is not None  # the fast solver reports both
     return SvmResult(
         w=res.W[0].copy(),
         b=float(res.b[0]),

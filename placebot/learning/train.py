@@ -59,18 +59,18 @@ def train_model(
         hyper = {"C": C}
     else:
         ls, lb = (lam_s, lam_b) if method == "shared" else (0.0, 0.0)
-        r = solve_shared_fast(Xs, ys, C, ls, lb, tol=tol, max_iter=max_iter)
-        W, b = r.W, r.b
-        S, B = (r.S, r.B) if method == "shared" else (None, None)
+        sr = solve_shared_fast(Xs, ys, C, ls, lb, tol=tol, max_iter=max_iter)
+        W, b = sr.W, sr.b
+        S, B = (sr.S, sr.B) if method == "shared" else (None, None)
         solver = {
-            "solver": r.solver,
-            "status": r.status,
-            "iterations": r.iterations,
-            "time_s": r.time_s,
-            "objective": r.objective,
-            "duality_gap": r.duality_gap,
-            "relative_gap": r.relative_gap,
-            "dual_objective": r.dual_objective,
+            "solver": sr.solver,
+            "status": sr.status,
+            "iterations": sr.iterations,
+            "time_s": sr.time_s,
+            "objective": sr.objective,
+            "duality_gap": sr.duality_gap,
+            "relative_gap": sr.relative_gap,
+            "dual_objective": sr.dual_objective,
         }
         hyper = {"C": C, "lam_s": ls, "lam_b": lb}
     log.info("trained %s on %d tasks: %s", method, len(names), solver)

@@ -159,9 +159,9 @@ def _mujoco_pass(
                     break
         for c, i in enumerate(idx):
             p = np.array(data.qpos[7 * c : 7 * c + 3])
-            R = np.zeros(9)
-            mujoco.mju_quat2Mat(R, np.array(data.qpos[7 * c + 3 : 7 * c + 7]))
-            R = R.reshape(3, 3)
+            R9 = np.zeros(9)
+            mujoco.mju_quat2Mat(R9, np.array(data.qpos[7 * c + 3 : 7 * c + 7]))
+            R = R9.reshape(3, 3)
             rest[i][:3, :3], rest[i][:3, 3] = R, p
             trans[i] = np.linalg.norm(R @ obj.com_m + p - com0[i])
             rot[i] = float(rotation_angle(poses[i][:3, :3], R))

@@ -87,8 +87,8 @@ def render_placements(
                     shadow=0,
                     physicsClientId=cid,
                 )
-                img = np.reshape(np.asarray(rgba, dtype=np.uint8), (tile_px, tile_px, 4))[:, :, :3]
-                img = cv2.cvtColor(img, cv2.COLOR_RGB2BGR)
+                rgb = np.reshape(np.asarray(rgba, dtype=np.uint8), (tile_px, tile_px, 4))[:, :, :3]
+                img = cv2.cvtColor(rgb, cv2.COLOR_RGB2BGR)
                 color = tuple(int(255 * c) for c in COLORS_RGBA[lab][:3][::-1])
                 cv2.rectangle(img, (0, 0), (tile_px - 1, tile_px - 1), color, 6)
                 cv2.putText(img, cap, (10, tile_px - 12), cv2.FONT_HERSHEY_SIMPLEX, 0.5, (20, 20, 20), 1, cv2.LINE_AA)

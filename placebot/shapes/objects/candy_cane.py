@@ -102,13 +102,12 @@ class CandyCane(ShapeFamily):
     Params = CandyCaneParams
 
     def _build(self, p: CandyCaneParams) -> Shape:
-        parts = polyline_rods(_centreline(p), p.radius_m, segments=p.rod_sides, name="cane")
+        parts = tuple(polyline_rods(_centreline(p), p.radius_m, segments=p.rod_sides, name="cane"))
 
         # grasp: the shaft at grasp_height_m, fingers closing along y, approach along -x
         T = np.eye(4)
         T[:3, :3] = np.column_stack([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]])  # TCP x, y, z
         T[:3, 3] = (0.0, 0.0, p.grasp_height_m)
-        parts = tuple(parts)
         own = Grasp(T_object_tcp=T, width_m=2 * p.radius_m + p.grasp_clearance_m, name="shaft")
         families = (
             GraspFamily(
