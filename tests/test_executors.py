@@ -27,7 +27,12 @@ def _square(x: int, report=None) -> int:
 @pytest.fixture(scope="session")
 def ray_executor():
     """One local Ray instance for the whole test session (its start-up takes seconds)."""
-    ray = pytest.importorskip("ray")
+    import sys
+
+    import ray
+    from ray import cloudpickle
+
+    cloudpickle.register_pickle_by_value(sys.modules[__name__])  # tests/ is not on the workers' path
     ex = make_executor("ray", workers=2)
     yield ex
     ex.close()

@@ -103,12 +103,12 @@ class RayExecutor(Executor):
                     i, args = waiting.pop()
                     running[remote.remote(*args, *extra)] = i
                 done, _ = ray.wait(list(running), num_returns=1, timeout=POLL_S)
-                if q is not None:
+                if q is not None and on_progress is not None:
                     drain(q, on_progress)
                 for ref in done:
                     i = running.pop(ref)
                     on_result(i, ray.get(ref))
-            if q is not None:
+            if q is not None and on_progress is not None:
                 drain(q, on_progress)
         except BaseException:
             for ref in running:

@@ -15,31 +15,37 @@ class LibraryConfig(BaseModel):
     model_config = ConfigDict(frozen=True, extra="forbid")
 
     dir: Path | None = Field(
-        None,
+        default=None,
         description="the library folder; empty: $PLACEBOT_LIBRARY_DIR, else $XDG_DATA_HOME/placebot/library, "
         "else ~/.local/share/placebot/library",
     )
-    max_file_mb: float = Field(256.0, gt=0, description="largest mesh file accepted [MB]")
-    max_triangles: int = Field(2_000_000, ge=4, description="most triangles a mesh may have")
-    min_extent_m: float = Field(0.01, gt=0, description="an object's or area's largest extent is at least this [m]")
-    max_object_extent_m: float = Field(1.0, gt=0, description="an object's largest extent is at most this [m]")
-    max_area_extent_m: float = Field(3.0, gt=0, description="an area's largest extent is at most this [m]")
-    min_thickness_m: float = Field(0.0012, gt=0, description="thinnest extent along an axis [m] (simulation)")
-    min_mass_kg: float = Field(0.001, gt=0, description="lightest object accepted [kg]")
-    max_mass_kg: float = Field(5.0, gt=0, description="heaviest object accepted [kg] (the arm's payload)")
-    default_density_kg_m3: float = Field(1000.0, gt=0, description="density when neither mass nor density is given")
-    decompose_max_triangles: int = Field(
-        2000, ge=100, description="a mesh with more triangles is simplified (quadric decimation) before CoACD"
+    max_file_mb: float = Field(default=256.0, gt=0, description="largest mesh file accepted [MB]")
+    max_triangles: int = Field(default=2_000_000, ge=4, description="most triangles a mesh may have")
+    min_extent_m: float = Field(
+        default=0.01, gt=0, description="an object's or area's largest extent is at least this [m]"
     )
-    coacd_threshold: float = Field(0.05, gt=0, le=1, description="CoACD concavity threshold")
-    coacd_seed: int = Field(0, ge=0, description="CoACD's seed")
-    coacd_mcts_iterations: int = Field(30, ge=1, description="CoACD's tree-search iterations (its default: 150)")
-    coacd_mcts_nodes: int = Field(10, ge=1, description="CoACD's tree-search nodes (its default: 20)")
-    coacd_resolution: int = Field(500, ge=100, description="CoACD's sampling resolution (its default: 2000)")
-    coacd_max_convex_hull: int = Field(32, ge=-1, description="most convex parts (-1: no limit)")
-    points_seed: int = Field(0, ge=0, description="seed of the stored surface points")
-    grasp_seed: int = Field(0, ge=0, description="seed of the grasp sampling")
-    preview_px: int = Field(480, ge=64, le=4096, description="preview picture's width and height [px]")
+    max_object_extent_m: float = Field(default=1.0, gt=0, description="an object's largest extent is at most this [m]")
+    max_area_extent_m: float = Field(default=3.0, gt=0, description="an area's largest extent is at most this [m]")
+    min_thickness_m: float = Field(default=0.0012, gt=0, description="thinnest extent along an axis [m] (simulation)")
+    min_mass_kg: float = Field(default=0.001, gt=0, description="lightest object accepted [kg]")
+    max_mass_kg: float = Field(default=5.0, gt=0, description="heaviest object accepted [kg] (the arm's payload)")
+    default_density_kg_m3: float = Field(
+        default=1000.0, gt=0, description="density when neither mass nor density is given"
+    )
+    decompose_max_triangles: int = Field(
+        default=2000, ge=100, description="a mesh with more triangles is simplified (quadric decimation) before CoACD"
+    )
+    coacd_threshold: float = Field(default=0.05, gt=0, le=1, description="CoACD concavity threshold")
+    coacd_seed: int = Field(default=0, ge=0, description="CoACD's seed")
+    coacd_mcts_iterations: int = Field(
+        default=30, ge=1, description="CoACD's tree-search iterations (its default: 150)"
+    )
+    coacd_mcts_nodes: int = Field(default=10, ge=1, description="CoACD's tree-search nodes (its default: 20)")
+    coacd_resolution: int = Field(default=500, ge=100, description="CoACD's sampling resolution (its default: 2000)")
+    coacd_max_convex_hull: int = Field(default=32, ge=-1, description="most convex parts (-1: no limit)")
+    points_seed: int = Field(default=0, ge=0, description="seed of the stored surface points")
+    grasp_seed: int = Field(default=0, ge=0, description="seed of the grasp sampling")
+    preview_px: int = Field(default=480, ge=64, le=4096, description="preview picture's width and height [px]")
 
     @model_validator(mode="after")
     def _ordered(self) -> LibraryConfig:

@@ -110,9 +110,9 @@ def fill_holes(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
         loop = [start]
         while cur != start:
             loop.append(cur)
-            cur = nxt.pop(cur, None)
-            if cur is None:  # an open chain, not a loop
+            if cur not in nxt:  # an open chain, not a loop
                 return mesh
+            cur = nxt.pop(cur)
         if len(loop) < 3:
             return mesh
         verts.append(np.asarray(mesh.vertices)[loop].mean(axis=0, keepdims=True))

@@ -76,7 +76,9 @@ def frame(r: Rng) -> trimesh.Trimesh:
 def bracket(r: Rng) -> trimesh.Trimesh:
     """An L bracket of two thin plates."""
     a, b, t, w = r.uniform(0.05, 0.12), r.uniform(0.04, 0.1), r.uniform(0.003, 0.008), r.uniform(0.02, 0.045)
-    return _union([_moved(box(extents=(a, w, t)), (a / 2, 0, t / 2)), _moved(box(extents=(t, w, b)), (t / 2, 0, b / 2))])
+    return _union(
+        [_moved(box(extents=(a, w, t)), (a / 2, 0, t / 2)), _moved(box(extents=(t, w, b)), (t / 2, 0, b / 2))]
+    )
 
 
 def bowl(r: Rng) -> trimesh.Trimesh:
