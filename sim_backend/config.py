@@ -23,52 +23,27 @@ trajectories in wall time: below 1.0 a trajectory takes longer than its duration
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
+from pydantic import field_validator, model_validator
+
 from placebot.errors import choices
 from placebot.io.toml_file import read_toml
+from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
+from placebot.physics.config import StabilityConfig
 from placebot.service.config import AreaSettings, DaemonConfig, config_from_dict
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.registry import OBJECT_NAMES
-from placebot.validation import check_nonnegative, check_positive
+from placebot.validation.config_model import ConfigModel, Field, Float, Str
 from sim_backend.errors import SimConfigError
-
-READY_JOINTS_DEG: tuple[float, ...] = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
-"""The ready pose [deg] (``placebot.motion.robot_model.VIPER_S850_READY_Q``): upper arm
-vertical, forearm forward, the tool pointing down, the flange at (0.48, 0, 0.71) m."""
 
 MIN_JOINT_STATE_RATE_HZ = 100.0  # docs/protocol.md: joint state at 100 Hz or more
 MIN_STATE_RATE_HZ = 10.0  # gripper state, and trajectory status while moving: 10 Hz or more
 SIM_SECTION = "sim"
 
 
-def _numbers(obj: object, name: str, n: int) -> tuple[float, ...]:
-    v = getattr(obj, name)
-    if (
-        not isinstance(v, (list, tuple))
-        or len(v) != n
-        or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
-    ):
-        raise SimConfigError(f"{type(obj).__name__}.{name} must be a list of {n} numbers, got {v!r}")
-    if not all(math.isfinite(x) for x in v):
-        raise SimConfigError(f"{type(obj).__name__}.{name} has non-finite entries (NaN or inf): {list(v)!r}")
-    return tuple(float(x) for x in v)
-
-
-def _rate(obj: object, name: str, minimum_hz: float, maximum_hz: float) -> None:
-    v = getattr(obj, name)
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and minimum_hz <= v <= maximum_hz
-    if not ok:
-        raise SimConfigError(
-            f"{type(obj).__name__}.{name} must be a rate in [{minimum_hz:g}, {maximum_hz:g}] Hz, got {v!r}"
-        )
-
-
-@dataclass(frozen=True)
-class SimConfig:
+class SimConfig(ConfigModel):
     """The ``[sim]`` table.
 
     Clocks: ``realtime_factor`` (>= 0; see the module doc), ``physics_rate_hz`` [Hz] the fixed
@@ -78,10 +53,9 @@ class SimConfig:
 
     The scene: ``object`` (the held object, a database name), ``grasp`` (the grasp it is held
     in at start-up, one of the object's grasps, ``placebot shapes grasps OBJECT``; empty: its
-    own), ``area`` (a configured ``[areas.NAME]``), ``initial_joints_deg`` (6 joint angles [deg], the ready pose by
-    default), the table the robot stands on (its top is the base's z = 0 plane;
-    ``table_size_m`` x and y [m], ``table_center_m`` its centre's x and y in the base frame
-    [m], ``table_height_m`` [m] down to the floor).
+    own), ``area`` (a configured ``[areas.NAME]``), ``initial_joints_deg`` (6 joint angles [deg], by default the ready pose of ``[cell]``); the
+    table the robot stands on is the ``[cell]`` section's (``cell``: its top is the base's z = 0
+    plane).
 
     The controller: the gripper's plates move at ``gripper_speed_m_s`` [m/s] (the change of
     the opening); a trajectory fails when a joint lags its target by more than
@@ -89,124 +63,125 @@ class SimConfig:
     within ``goal_tolerance_rad`` [rad] of the last waypoint, and fails when that takes longer
     than ``goal_timeout_s`` [s].
 
-    The ground truth's judgement of a released object (the rules of the stability labels,
-    ``placebot.physics.config.StabilityConfig``): it has settled when its speed stayed below
-    ``settle_speed_m_s`` [m/s] and its angular speed below ``settle_angular_speed_rad_s``
-    [rad/s] for ``settle_window_s`` [s], at least ``settle_min_s`` [s] after the release, or
-    at ``settle_max_s`` [s]; it is stable when its centre of mass moved at most
-    ``stable_translation_m`` [m] and it turned at most ``stable_rotation_deg`` [deg] from where
+    The ground truth's judgement of a released object follows the rules of the stability labels,
+    the ``[physics]`` section (``stability``, a :class:`StabilityConfig`): it has settled when
+    its speed stayed below ``settle_speed_m_s`` [m/s] (``[physics] settle_speed_m_s``) and its
+    angular speed below ``settle_angular_speed_rad_s`` [rad/s] for ``settle_window_s`` [s]
+    (``[physics] settle_window_s``), at least ``settle_min_s`` [s] after the release
+    (``[physics] min_time_s``), or at ``settle_max_s`` [s]; it is stable when its centre of
+    mass moved at most ``stable_translation_m`` [m] (``[physics] translation_tol_m``) and it
+    turned at most ``stable_rotation_deg`` [deg] (``[physics] rotation_tol_deg``) from where
     the gripper released it.
     """
 
-    realtime_factor: float = 1.0
-    physics_rate_hz: float = 480.0
-    joint_state_rate_hz: float = 200.0
-    gripper_state_rate_hz: float = 20.0
-    status_rate_hz: float = 20.0
-    object: str = "martini"
-    grasp: str = ""
-    area: str = "stemware-holder"
-    initial_joints_deg: tuple[float, ...] = READY_JOINTS_DEG
-    table_size_m: tuple[float, ...] = (1.2, 1.0)
-    table_center_m: tuple[float, ...] = (0.3, 0.0)
-    table_height_m: float = 0.75
-    gripper_speed_m_s: float = 0.05
-    max_following_error_rad: float = 0.05
-    goal_tolerance_rad: float = 0.001
-    goal_timeout_s: float = 1.0
-    settle_speed_m_s: float = 0.01
-    settle_angular_speed_rad_s: float = 0.2
-    settle_window_s: float = 0.25
-    settle_min_s: float = 0.3
-    settle_max_s: float = 5.0
-    stable_translation_m: float = 0.03
-    stable_rotation_deg: float = 20.0
+    config_error = SimConfigError
 
-    def __post_init__(self) -> None:
-        check_nonnegative(self, "realtime_factor", error=SimConfigError)
-        if self.realtime_factor > 1000:
-            raise SimConfigError(
-                f"SimConfig.realtime_factor must be in [0, 1000] (0: as fast as possible), got {self.realtime_factor!r}"
-            )
-        _rate(self, "physics_rate_hz", 240.0, 2000.0)
-        _rate(self, "joint_state_rate_hz", MIN_JOINT_STATE_RATE_HZ, 1000.0)
-        _rate(self, "gripper_state_rate_hz", MIN_STATE_RATE_HZ, 1000.0)
-        _rate(self, "status_rate_hz", MIN_STATE_RATE_HZ, 1000.0)
-        if not isinstance(self.object, str) or self.object not in OBJECT_NAMES:
-            raise SimConfigError(f"SimConfig.object {self.object!r} is unknown; valid: {choices(OBJECT_NAMES)}")
-        if not isinstance(self.grasp, str):
-            raise SimConfigError(
-                f"SimConfig.grasp must be a grasp's name (empty: the object's own), got {self.grasp!r}"
-            )
+    realtime_factor: Float = Field(1.0, ge=0, le=1000)
+    physics_rate_hz: Float = Field(480.0, ge=240, le=2000)
+    joint_state_rate_hz: Float = Field(200.0, ge=MIN_JOINT_STATE_RATE_HZ, le=1000)
+    gripper_state_rate_hz: Float = Field(20.0, ge=MIN_STATE_RATE_HZ, le=1000)
+    status_rate_hz: Float = Field(20.0, ge=MIN_STATE_RATE_HZ, le=1000)
+    object: Str = "martini"
+    grasp: Str = ""
+    area: Str = Field("stemware-holder", min_length=1)
+    initial_joints_deg: tuple[Float, ...] = Field(READY_JOINTS_DEG, min_length=6, max_length=6)
+    gripper_speed_m_s: Float = Field(0.05, gt=0)
+    max_following_error_rad: Float = Field(0.05, gt=0)
+    goal_tolerance_rad: Float = Field(0.001, gt=0)
+    goal_timeout_s: Float = Field(1.0, gt=0)
+    settle_angular_speed_rad_s: Float = Field(0.2, gt=0)
+    settle_max_s: Float = Field(5.0, gt=0)
+    cell: CellLayout = Field(default_factory=CellLayout, exclude=True)
+    stability: StabilityConfig = Field(default_factory=StabilityConfig, exclude=True)
+
+    @field_validator("object")
+    @classmethod
+    def _object(cls, v: str) -> str:
+        if v not in OBJECT_NAMES:
+            raise ValueError(f"SimConfig.object {v!r} is unknown; valid: {choices(OBJECT_NAMES)}")
+        return v
+
+    @model_validator(mode="after")
+    def _consistent(self) -> SimConfig:
         if self.grasp:
             from placebot.shapes.registry import get_shape
 
             names = get_shape(self.object, "object").grasp_names
             if self.grasp not in names:
-                raise SimConfigError(
+                raise ValueError(
                     f"SimConfig.grasp {self.grasp!r} is not a grasp of {self.object!r}; valid: "
                     f"{choices(names)} (empty: the object's own)"
                 )
-        if not isinstance(self.area, str) or not self.area:
-            raise SimConfigError(f"SimConfig.area must be the name of a configured [areas.NAME], got {self.area!r}")
-        object.__setattr__(self, "initial_joints_deg", _numbers(self, "initial_joints_deg", 6))
-        object.__setattr__(self, "table_size_m", _numbers(self, "table_size_m", 2))
-        object.__setattr__(self, "table_center_m", _numbers(self, "table_center_m", 2))
-        if min(self.table_size_m) <= 0:
-            raise SimConfigError(
-                f"SimConfig.table_size_m must be two positive lengths [m], got {list(self.table_size_m)!r}"
-            )
-        check_positive(
-            self, "table_height_m", "stable_translation_m", error=SimConfigError, what="a positive number of metres"
-        )
-        check_positive(
-            self, "gripper_speed_m_s", "settle_speed_m_s", error=SimConfigError, what="a positive speed [m/s]"
-        )
-        check_positive(
-            self,
-            "max_following_error_rad",
-            "goal_tolerance_rad",
-            error=SimConfigError,
-            what="a positive number of radians",
-        )
-        check_positive(
-            self, "settle_angular_speed_rad_s", error=SimConfigError, what="a positive angular speed [rad/s]"
-        )
-        check_positive(
-            self,
-            "goal_timeout_s",
-            "settle_window_s",
-            "settle_min_s",
-            "settle_max_s",
-            error=SimConfigError,
-            what="a positive number of seconds",
-        )
-        check_positive(self, "stable_rotation_deg", error=SimConfigError, what="a positive number of degrees")
         if self.settle_min_s > self.settle_max_s:
-            raise SimConfigError(
-                f"SimConfig.settle_min_s ({self.settle_min_s}) must not exceed settle_max_s ({self.settle_max_s})"
+            raise ValueError(
+                f"SimConfig.settle_min_s ({self.settle_min_s}, [physics] min_time_s) must not exceed "
+                f"settle_max_s ({self.settle_max_s})"
             )
+        return self
 
     @property
     def time_step_s(self) -> float:
         """The physics step [s]."""
         return 1.0 / self.physics_rate_hz
 
+    @property
+    def table_size_m(self) -> tuple[float, ...]:
+        return self.cell.table_size_m
 
-@dataclass(frozen=True, eq=False)
-class SimSetup:
+    @property
+    def table_center_m(self) -> tuple[float, ...]:
+        return self.cell.table_center_m
+
+    @property
+    def table_height_m(self) -> float:
+        return self.cell.table_height_m
+
+    @property
+    def settle_speed_m_s(self) -> float:
+        return self.stability.settle_speed_m_s
+
+    @property
+    def settle_window_s(self) -> float:
+        return self.stability.settle_window_s
+
+    @property
+    def settle_min_s(self) -> float:
+        return self.stability.min_time_s
+
+    @property
+    def stable_translation_m(self) -> float:
+        return self.stability.translation_tol_m
+
+    @property
+    def stable_rotation_deg(self) -> float:
+        return self.stability.rotation_tol_deg
+
+
+class SimSetup(ConfigModel):
     """Everything the cell reads from the file: its own ``sim`` table and the daemon's
-    configuration (the Zenoh endpoints and prefix, the arm node's name, the areas)."""
+    configuration (the Zenoh endpoints and prefix, the arm node's name, the areas, the cell's
+    geometry and the stability thresholds)."""
 
-    sim: SimConfig = field(default_factory=SimConfig)
-    daemon: DaemonConfig = field(default_factory=DaemonConfig)
+    config_error = SimConfigError
 
-    def __post_init__(self) -> None:
+    sim: SimConfig = Field(default_factory=SimConfig)
+    daemon: DaemonConfig = Field(default_factory=DaemonConfig)
+
+    __eq__ = object.__eq__
+    __hash__ = object.__hash__
+
+    def __init__(self, sim: SimConfig | None = None, daemon: DaemonConfig | None = None) -> None:
+        daemon = daemon or DaemonConfig()
+        super().__init__(sim=sim or SimConfig(cell=daemon.cell, stability=daemon.physics), daemon=daemon)
+
+    @model_validator(mode="after")
+    def _area_configured(self) -> SimSetup:
         if self.sim.area not in self.daemon.area_names:
-            raise SimConfigError(
+            raise ValueError(
                 f"sim.area {self.sim.area!r} is not a configured placing area; configured: "
                 f"{choices(self.daemon.area_names)}"
             )
+        return self
 
     @property
     def area(self) -> AreaSettings:
@@ -221,25 +196,22 @@ class SimSetup:
     def node(self) -> str:
         return self.daemon.arm.node
 
+    def effective(self) -> dict[str, Any]:
+        """The whole file as the cell and the daemon see it: every section with every key."""
+        return self.daemon.effective() | {SIM_SECTION: self.sim.model_dump(mode="json")}
+
     def with_changes(self, **changes: Any) -> SimSetup:
         """A copy with some ``[sim]`` keys changed (e.g. ``object="mug"``), validated again."""
-        unknown = sorted(set(changes) - {f.name for f in fields(SimConfig)})
+        unknown = sorted(set(changes) - set(SimConfig.keys()))
         if unknown:
-            raise SimConfigError(
-                f"unknown sim key(s) {choices(unknown)}; valid keys: {choices(f.name for f in fields(SimConfig))}"
-            )
-        return SimSetup(replace(self.sim, **changes), self.daemon)
+            raise SimConfigError(f"unknown sim key(s) {choices(unknown)}; valid keys: {choices(SimConfig.keys())}")
+        return SimSetup(self.sim.replace(**changes), self.daemon)
 
 
 def sim_config_from_table(table: object, source: str = "[sim]") -> SimConfig:
-    """A validated :class:`SimConfig` from a parsed ``[sim]`` table."""
-    if not isinstance(table, dict):
-        raise SimConfigError(f"{source} must be a table, got {table!r}")
-    valid = [f.name for f in fields(SimConfig)]
-    unknown = sorted(set(table) - set(valid))
-    if unknown:
-        raise SimConfigError(f"unknown key(s) {choices(unknown)} in {source}; valid keys: {choices(valid)}")
-    return SimConfig(**{k: tuple(v) if isinstance(v, list) else v for k, v in table.items()})
+    """A validated :class:`SimConfig` from a parsed ``[sim]`` table (the cell and the stability
+    thresholds at their defaults: :func:`setup_from_dict` sets the file's)."""
+    return SimConfig.from_table(table, source)
 
 
 def setup_from_dict(doc: dict[str, Any], base_dir: Path | None = None, source: str = "a dictionary") -> SimSetup:
@@ -251,7 +223,9 @@ def setup_from_dict(doc: dict[str, Any], base_dir: Path | None = None, source: s
     except ServiceConfigError as exc:
         raise SimConfigError(str(exc)) from exc
     sim = sim_config_from_table(doc.get(SIM_SECTION, {}), f"[{SIM_SECTION}] of {source}")
-    return SimSetup(sim, daemon)
+    if "initial_joints_deg" not in doc.get(SIM_SECTION, {}):  # the cell's ready pose, by default
+        sim = sim.replace(initial_joints_deg=daemon.cell.ready_joints_deg)
+    return SimSetup(sim.replace(cell=daemon.cell, stability=daemon.physics), daemon)
 
 
 def load_sim_setup(path: str | Path | None) -> SimSetup:

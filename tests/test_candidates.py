@@ -85,7 +85,9 @@ def test_nothing_below_keeps_the_drawn_pose(test_box):
 def test_config_errors():
     with pytest.raises(CandidateError, match="num_locations must be an integer >= 1, got 0"):
         CandidateConfig(num_locations=0)
-    with pytest.raises(CandidateError, match="contact_gap_m must be a positive finite number"):
+    with pytest.raises(
+        CandidateError, match=r"CandidateConfig.contact_gap_m must be a finite number > 0 \[m\], got -1.0"
+    ):
         CandidateConfig(contact_gap_m=-1.0)
 
 

@@ -110,19 +110,19 @@ def test_finger_placement_follows_the_opening(robot):
 
 def test_cell_layout_and_config_validation():
     cell = CellLayout()
-    assert np.allclose(cell.T_base_table[:3, 3], [0.35, 0.0, -0.025]) and np.allclose(
-        cell.half_extents_m, [0.6, 0.8, 0.025]
+    assert np.allclose(cell.T_base_table[:3, 3], [0.3, 0.0, -0.025]) and np.allclose(
+        cell.half_extents_m, [0.6, 0.5, 0.025]
     )
     with pytest.raises(
-        CollisionConfigError, match=r"^CellLayout.thickness_m must be a positive number of metres, got 0$"
+        CollisionConfigError, match=r"^CellLayout.table_thickness_m must be a finite number > 0 \[m\], got 0$"
     ):
-        CellLayout(thickness_m=0)
+        CellLayout(table_thickness_m=0)
     with pytest.raises(
-        CollisionConfigError, match=r"^CellLayout.center_x_m must be a finite number of metres, got nan$"
+        CollisionConfigError, match=r"^CellLayout.table_center_m\[0\] must be a finite number \[m\], got nan$"
     ):
-        CellLayout(center_x_m=float("nan"))
+        CellLayout(table_center_m=(float("nan"), 0.0))
     with pytest.raises(
-        CollisionConfigError, match=r"^CollisionConfig.clearance_m must be a finite number >= 0, got -0.1$"
+        CollisionConfigError, match=r"^CollisionConfig.clearance_m must be a finite number >= 0 \[m\], got -0.1$"
     ):
         CollisionConfig(clearance_m=-0.1)
     with pytest.raises(
@@ -132,7 +132,7 @@ def test_cell_layout_and_config_validation():
     ):
         CollisionConfig(contact_clearance_m=-0.01)
     with pytest.raises(
-        CollisionConfigError, match=r"^CollisionConfig.max_check_step_m must be a positive finite number"
+        CollisionConfigError, match=r"^CollisionConfig.max_check_step_m must be a finite number > 0 \[m\], got 0.0$"
     ):
         CollisionConfig(max_check_step_m=0.0)
     with pytest.raises(

@@ -121,7 +121,7 @@ def test_perturbation_refuses_bad_input():
     with pytest.raises(PoseError, match="T_base_area"):
         perturb((0,), bad, READY)
     with pytest.raises(
-        ExperimentError, match=r"PerturbationBounds.area_shift_m must be a finite number >= 0, got -0.01"
+        ExperimentError, match=r"PerturbationBounds.area_shift_m must be a finite number >= 0 \[m\], got -0.01"
     ):
         PerturbationBounds(area_shift_m=-0.01)
 

@@ -364,9 +364,11 @@ def test_ik_bad_inputs(robot, ik):
         ik.solve(T, VIPER_S850_READY_Q, frame="gripper")
     with pytest.raises(RobotModelError, match=r"^frame 'link_5' is not fixed to the flange"):
         ik.solve(T, VIPER_S850_READY_Q, frame="link_5")
-    with pytest.raises(IKConfigError, match=r"^IKConfig\.weights must be a tuple of 6 positive numbers, got \(1, 2\)$"):
+    with pytest.raises(
+        IKConfigError, match=r"^IKConfig\.weights must be a list of 6 finite numbers > 0, got \(1, 2\)$"
+    ):
         IKConfig(weights=(1, 2))
-    with pytest.raises(IKConfigError, match=r"^IKConfig\.position_tol_m must be a positive finite number, got -1$"):
+    with pytest.raises(IKConfigError, match=r"^IKConfig\.position_tol_m must be a finite number > 0 \[m\], got -1$"):
         IKConfig(position_tol_m=-1)
     with pytest.raises(RobotModelError, match=r"^closed_form_ik needs a Viper-like DH table"):
         closed_form_ik(T, table=dataclasses.replace(VIPER_S850_DH, d_m=(0.335, 0.1, 0, 0.405, 0, 0)))

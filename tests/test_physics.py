@@ -76,9 +76,13 @@ def test_bad_placements_are_rejected(test_box, flat):
 def test_config_validation():
     with pytest.raises(PhysicsConfigError, match="PhysicsConfig.friction must be a finite number >= 0, got -0.1"):
         PhysicsConfig(friction=-0.1)
-    with pytest.raises(PhysicsConfigError, match="time_step_s 0.05 s is too coarse"):
+    with pytest.raises(
+        PhysicsConfigError, match=r"^PhysicsConfig.time_step_s must be a finite number in \(0, 0.01\] \[s\], got 0.05$"
+    ):
         PhysicsConfig(time_step_s=0.05)
-    with pytest.raises(PhysicsConfigError, match="StabilityConfig.translation_tol_m must be a positive finite number"):
+    with pytest.raises(
+        PhysicsConfigError, match=r"StabilityConfig.translation_tol_m must be a finite number > 0 \[m\], got nan"
+    ):
         StabilityConfig(translation_tol_m=float("nan"))
     with pytest.raises(PhysicsConfigError, match="min_time_s"):
         StabilityConfig(min_time_s=5.0, max_time_s=1.0)

@@ -267,15 +267,21 @@ def test_place_config_validation():
     )
     with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.insertion_direction must not be the zero vector$"):
         PlaceConfig(insertion_direction=(0, 0, 0))
-    with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.fallback_directions\[1\] must be 3 finite numbers "):
+    with pytest.raises(
+        PlaceConfigError, match=r"^PlaceConfig.fallback_directions\[1\]\[2\] must be a finite number, got nan$"
+    ):
         PlaceConfig(fallback_directions=((1, 0, 0), (1, 0, np.nan)))
-    with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.insertion_direction must be 3 numbers"):
+    with pytest.raises(
+        PlaceConfigError, match=r"^PlaceConfig.insertion_direction must be a list of 3 finite numbers, got 'up'$"
+    ):
         PlaceConfig(insertion_direction="up")
     with pytest.raises(
         PlaceConfigError, match=r"^PlaceConfig.max_approach_m \(0.05\) must be at least approach_m \(0.1\)$"
     ):
         PlaceConfig(max_approach_m=0.05)
-    with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.line_speed_scale must be a number in \(0, 1\], got 0$"):
+    with pytest.raises(
+        PlaceConfigError, match=r"^PlaceConfig.line_speed_scale must be a finite number in \(0, 1\], got 0$"
+    ):
         PlaceConfig(line_speed_scale=0)
     with pytest.raises(PlaceConfigError, match=r"^PlaceConfig.max_ik_solutions must be an integer >= 1, got 0$"):
         PlaceConfig(max_ik_solutions=0)
@@ -286,12 +292,12 @@ def test_place_config_validation():
     assert cfg.release_widths_m(0.045, 0.05) == (0.05,)
     with pytest.raises(
         PlaceConfigError,
-        match=r"^PlaceConfig.release_margins_m must be one or more numbers of metres "
-        r">= 0, got \(0.01, -0.01\)$",
+        match=r"^PlaceConfig.release_margins_m\[1\] must be a finite number >= 0 \[m\], got -0.01$",
     ):
         PlaceConfig(release_margins_m=(0.01, -0.01))
     with pytest.raises(
-        PlaceConfigError, match=r"^PlaceConfig.release_margins_m must be numbers of metres >= 0, got 0.01$"
+        PlaceConfigError,
+        match=r"^PlaceConfig.release_margins_m must be a list of 1 or more finite numbers >= 0 \[m\], got 0.01$",
     ):
         PlaceConfig(release_margins_m=0.01)
 

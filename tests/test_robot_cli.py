@@ -37,7 +37,7 @@ def test_robot_info_json(capsys):
     c = info["collision"]
     assert "finger_left_0" in c["objects"] and len(c["self_pairs_checked"]) == 45
     assert {"pair": ["link_6_0", "gripper_base_0"], "because": "same body"} in c["self_pairs_excluded"]
-    assert c["cell"]["thickness_m"] == 0.05
+    assert c["cell"]["table_thickness_m"] == 0.05 and c["cell"]["table_size_m"] == [1.2, 1.0]
 
 
 def test_robot_info_text(capsys):

@@ -81,7 +81,7 @@ def test_area_poses(tmp_path):
         ({"service": {"queue_size": 0}}, r"ServiceSettings.queue_size must be an integer in \[1, 1000\], got 0"),
         (
             {"service": {"status_period_s": float("nan")}},
-            "ServiceSettings.status_period_s must be a positive number of seconds, got nan",
+            r"ServiceSettings.status_period_s must be a finite number > 0 \[s\], got nan",
         ),
         (
             {"zenoh": {"listen": ["tcp/127.0.0.1"]}},
@@ -98,7 +98,7 @@ def test_area_poses(tmp_path):
         ({"arm": {"driver": "ur5"}}, "ArmSettings.driver must be one of 'none', 'zenoh', got 'ur5'"),
         (
             {"arm": {"joint_state_timeout_s": 0}},
-            "ArmSettings.joint_state_timeout_s must be a positive number of seconds",
+            r"ArmSettings.joint_state_timeout_s must be a finite number > 0 \[s\], got 0",
         ),
         ({"planning": {"max_attempts": 0}}, r"PlanningSettings.max_attempts must be an integer in \[1, 100\], got 0"),
         ({"areas": {}}, "the configuration has no placing areas"),

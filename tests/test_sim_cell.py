@@ -390,7 +390,7 @@ def test_config_defaults_and_errors(tmp_path):
     assert s.sim.initial_joints_deg == (0.0, -80.0, 170.0, 0.0, 90.0, 0.0) and s.sim.time_step_s == 1.0 / 480.0
     with pytest.raises(SimConfigError, match=r"unknown key\(s\) 'speed' in \[sim\] of .*; valid keys: 'realtime_fac"):
         setup_from_dict({"sim": {"speed": 2}})
-    slow = r"SimConfig.joint_state_rate_hz must be a rate in \[100, 1000\] Hz, got 50"
+    slow = r"SimConfig.joint_state_rate_hz must be a finite number in \[100, 1000\] \[Hz\], got 50"
     with pytest.raises(SimConfigError, match=slow):
         SimConfig(joint_state_rate_hz=50)
     with pytest.raises(SimConfigError, match=r"SimConfig.object 'teapot' is unknown; valid: 'plate', 'mug'"):
@@ -398,9 +398,13 @@ def test_config_defaults_and_errors(tmp_path):
     with pytest.raises(SimConfigError, match=r"^SimConfig.grasp 'stem' is not a grasp of 'mug'; valid: 'rim', "):
         SimConfig(object="mug", grasp="stem")
     assert SimConfig(object="mug", grasp="rim-az090").grasp == "rim-az090"
-    with pytest.raises(SimConfigError, match=r"SimConfig.realtime_factor must be a finite number >= 0, got -1"):
+    with pytest.raises(
+        SimConfigError, match=r"SimConfig.realtime_factor must be a finite number in \[0, 1000\], got -1"
+    ):
         SimConfig(realtime_factor=-1)
-    with pytest.raises(SimConfigError, match=r"SimConfig.initial_joints_deg must be a list of 6 numbers, got \(0, 0\)"):
+    with pytest.raises(
+        SimConfigError, match=r"SimConfig.initial_joints_deg must be a list of 6 finite numbers \[deg\], got \(0, 0\)"
+    ):
         SimConfig(initial_joints_deg=(0, 0))
     with pytest.raises(SimConfigError, match=r"sim.area 'shelf' is not a configured placing area; configured: 'rack-"):
         setup_from_dict({"sim": {"area": "shelf"}})

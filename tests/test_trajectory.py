@@ -184,23 +184,23 @@ def test_motion_limits_defaults_and_speed_scale():
     [
         (
             {"velocity_rad_s": (1.0,) * 5},
-            r"MotionLimits.velocity_rad_s must have 6 entries \[rad/s\], one per joint joint_1..joint_6, got shape \(5,\)",
+            r"MotionLimits.velocity_rad_s must be a list of 6 finite numbers > 0 \[rad/s\], got \(1.0, 1.0, 1.0, 1.0, 1.0\)",
         ),
         (
             {"acceleration_rad_s2": (1.0, 1.0, float("nan"), 1.0, 1.0, 1.0)},
-            r"MotionLimits.acceleration_rad_s2\[2\] \(joint_3\) must be a positive finite number \[rad/s\^2\], got nan",
+            r"MotionLimits.acceleration_rad_s2\[2\] \(joint_3\) must be a finite number > 0 \[rad/s\^2\], got nan",
         ),
         (
             {"jerk_rad_s3": (1.0, 1.0, 1.0, 1.0, 1.0, 0.0)},
-            r"MotionLimits.jerk_rad_s3\[5\] \(joint_6\) must be a positive finite number \[rad/s\^3\], got 0.0",
+            r"MotionLimits.jerk_rad_s3\[5\] \(joint_6\) must be a finite number > 0 \[rad/s\^3\], got 0.0",
         ),
         (
             {"velocity_rad_s": (-1.0, 1.0, 1.0, 1.0, 1.0, 1.0)},
-            r"MotionLimits.velocity_rad_s\[0\] \(joint_1\) must be a positive finite number \[rad/s\], got -1.0",
+            r"MotionLimits.velocity_rad_s\[0\] \(joint_1\) must be a finite number > 0 \[rad/s\], got -1.0",
         ),
         (
             {"velocity_rad_s": "fast"},
-            r"MotionLimits.velocity_rad_s must be 6 numbers \[rad/s\], one per joint joint_1..joint_6, got 'fast'",
+            r"MotionLimits.velocity_rad_s must be a list of 6 finite numbers > 0 \[rad/s\], got 'fast'",
         ),
         (
             {"velocity_rad_s": (1.0, 1.0, 1.0, 7.0, 1.0, 1.0)},
@@ -209,12 +209,12 @@ def test_motion_limits_defaults_and_speed_scale():
                 r"6.54498 rad/s \(375 deg/s\); accepted: \(0, 6.54498\]"
             ),
         ),
-        ({"speed_scale": 0.0}, r"MotionLimits.speed_scale must be a number in \(0, 1\], got 0.0"),
-        ({"speed_scale": 1.5}, r"MotionLimits.speed_scale must be a number in \(0, 1\], got 1.5"),
-        ({"speed_scale": True}, r"MotionLimits.speed_scale must be a number in \(0, 1\], got True"),
-        ({"rate_hz": 0}, r"MotionLimits.rate_hz must be a positive finite number \[Hz\], got 0"),
-        ({"rate_hz": -500.0}, r"MotionLimits.rate_hz must be a positive finite number \[Hz\], got -500.0"),
-        ({"rate_hz": float("inf")}, r"MotionLimits.rate_hz must be a positive finite number \[Hz\], got inf"),
+        ({"speed_scale": 0.0}, r"MotionLimits.speed_scale must be a finite number in \(0, 1\], got 0.0"),
+        ({"speed_scale": 1.5}, r"MotionLimits.speed_scale must be a finite number in \(0, 1\], got 1.5"),
+        ({"speed_scale": True}, r"MotionLimits.speed_scale must be a finite number in \(0, 1\], got True"),
+        ({"rate_hz": 0}, r"MotionLimits.rate_hz must be a finite number > 0 \[Hz\], got 0"),
+        ({"rate_hz": -500.0}, r"MotionLimits.rate_hz must be a finite number > 0 \[Hz\], got -500.0"),
+        ({"rate_hz": float("inf")}, r"MotionLimits.rate_hz must be a finite number > 0 \[Hz\], got inf"),
     ],
 )
 def test_motion_limits_errors(kwargs, message):

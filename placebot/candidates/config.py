@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from pydantic import model_validator
 
 from placebot.candidates.errors import CandidateError
-from placebot.validation import check_int, check_positive
+from placebot.validation.config_model import ConfigModel, Field, Float, Int
 
 
-@dataclass(frozen=True)
-class CandidateConfig:
+class CandidateConfig(ConfigModel):
     """How candidate placements are drawn.
 
     - ``num_locations`` distinct 3D locations: a share ``1 - surface_fraction`` uniform (a
@@ -28,23 +27,18 @@ class CandidateConfig:
       fall, and be labelled unstable).
     """
 
-    num_locations: int = 100
-    surface_fraction: float = 0.3
-    headroom_factor: float = 0.5
-    contact_gap_m: float = 0.0005
-    min_drop_step_m: float = 0.0015
-    search_tol_m: float = 0.00005
-    max_lowering_iterations: int = 1000
+    config_error = CandidateError
 
-    def __post_init__(self) -> None:
-        check_int(self, "num_locations", 1, CandidateError)
-        check_positive(
-            self, "headroom_factor", "contact_gap_m", "min_drop_step_m", "search_tol_m", error=CandidateError
-        )
-        if not (isinstance(self.surface_fraction, (int, float)) and 0.0 <= self.surface_fraction <= 1.0):
-            raise CandidateError(f"CandidateConfig.surface_fraction must be in [0, 1], got {self.surface_fraction!r}")
+    num_locations: Int = Field(100, ge=1)
+    surface_fraction: Float = Field(0.3, ge=0, le=1)
+    headroom_factor: Float = Field(0.5, gt=0)
+    contact_gap_m: Float = Field(0.0005, gt=0)
+    min_drop_step_m: Float = Field(0.0015, gt=0)
+    search_tol_m: Float = Field(0.00005, gt=0)
+    max_lowering_iterations: Int = 1000
+
+    @model_validator(mode="after")
+    def _tolerance(self) -> CandidateConfig:
         if self.search_tol_m >= self.contact_gap_m:
-            raise CandidateError("CandidateConfig.search_tol_m must be smaller than contact_gap_m")
-
-    def to_json(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+            raise ValueError("CandidateConfig.search_tol_m must be smaller than contact_gap_m")
+        return self

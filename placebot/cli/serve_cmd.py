@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import logging
 
 from placebot.cli.base import Command
@@ -41,10 +40,10 @@ class ServeCommand(Command):
         config = load_config(args.config)
         z = config.zenoh
         if args.listen is not None:
-            z = dataclasses.replace(z, listen=tuple(check_endpoint(e, "--listen") for e in args.listen))
+            z = z.replace(listen=tuple(check_endpoint(e, "--listen") for e in args.listen))
         if args.connect is not None:
-            z = dataclasses.replace(z, connect=tuple(check_endpoint(e, "--connect") for e in args.connect))
-        config = dataclasses.replace(config, zenoh=z)
+            z = z.replace(connect=tuple(check_endpoint(e, "--connect") for e in args.connect))
+        config = config.replace(zenoh=z)
         if not logging.getLogger().isEnabledFor(logging.INFO):
             logging.getLogger("placebot").setLevel(logging.INFO)
         daemon = Daemon(config)

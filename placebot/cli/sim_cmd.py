@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import logging
 
 from placebot.cli.base import Command
@@ -107,7 +106,7 @@ class SimCommand(Command):
             connect = tuple(
                 e.replace("/0.0.0.0:", "/127.0.0.1:").replace("/[::]:", "/[::1]:") for e in setup.daemon.zenoh.listen
             )
-        zenoh = dataclasses.replace(setup.daemon.zenoh, mode="peer", listen=listen, connect=connect)
+        zenoh = setup.daemon.zenoh.replace(mode="peer", listen=listen, connect=connect)
         if not logging.getLogger().isEnabledFor(logging.INFO):
             logging.getLogger("placebot").setLevel(logging.INFO)
             logging.getLogger("sim_backend").setLevel(logging.INFO)

@@ -19,20 +19,18 @@ import numpy as np
 
 from placebot.experiments.errors import ExperimentError
 from placebot.geometry.transforms import make_pose, rot_z, validate_pose
-from placebot.validation import check_nonnegative
+from placebot.validation.config_model import ConfigModel, Field, Float
 
 
-@dataclass(frozen=True)
-class PerturbationBounds:
+class PerturbationBounds(ConfigModel):
     """The largest offsets: ``area_shift_m`` [m] in x and in y, ``area_yaw_deg`` [deg] about
     the area's z, ``joint_deg`` [deg] per joint (each >= 0; 0 turns that jitter off)."""
 
-    area_shift_m: float = 0.02
-    area_yaw_deg: float = 10.0
-    joint_deg: float = 5.0
+    config_error = ExperimentError
 
-    def __post_init__(self) -> None:
-        check_nonnegative(self, "area_shift_m", "area_yaw_deg", "joint_deg", error=ExperimentError)
+    area_shift_m: Float = Field(0.02, ge=0)
+    area_yaw_deg: Float = Field(10.0, ge=0)
+    joint_deg: Float = Field(5.0, ge=0)
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,7 +63,7 @@ def perturb(
     seed: Sequence[int],
     T_base_area: np.ndarray,
     ready_joints_deg: Sequence[float],
-    bounds: PerturbationBounds = PerturbationBounds(),
+    bounds: PerturbationBounds | None = None,
 ) -> Perturbation:
     """The perturbed scene of the trial seeded by ``seed`` (non-negative integers, e.g.
     ``(run seed, pair index, trial)``) around the nominal area pose ``T_base_area`` (4,4) and
@@ -78,6 +76,7 @@ def perturb(
     q0 = np.asarray(ready_joints_deg, dtype=float)
     if q0.shape != (6,) or not np.all(np.isfinite(q0)):
         raise ExperimentError(f"ready_joints_deg must be 6 finite joint angles [deg], got {list(ready_joints_deg)!r}")
+    bounds = bounds or PerturbationBounds()
     rng = np.random.default_rng([int(s) for s in seed_t])
     dx, dy = rng.uniform(-bounds.area_shift_m, bounds.area_shift_m, size=2)
     dyaw = rng.uniform(-bounds.area_yaw_deg, bounds.area_yaw_deg)

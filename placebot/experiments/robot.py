@@ -51,9 +51,10 @@ import logging
 import os
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
+
+from pydantic import field_validator
 
 from placebot.cli.cell_processes import (
     PlacebotProcess,
@@ -78,7 +79,8 @@ from placebot.experiments.paper import TABLE_V_PAIRS
 from placebot.experiments.perturbation import Perturbation, PerturbationBounds, perturb
 from placebot.experiments.report import table_markdown
 from placebot.io.atomic import check_writable_dir, write_json_atomic, write_text_atomic
-from placebot.validation import check_int, check_nonnegative, check_positive
+from placebot.motion.collision.cell import READY_JOINTS_DEG
+from placebot.validation.config_model import ConfigModel, Field, Float, Int, Str
 
 log = logging.getLogger(__name__)
 
@@ -88,8 +90,6 @@ EXCLUDE_FIELD = "exclude_candidates"
 GRASP_MODES: tuple[str, ...] = ("choose", "own")
 """``choose``: the daemon chooses the grasp (plan-only request, hand-over, then execution);
 ``own``: the object is held in its own grasp throughout."""
-READY_JOINTS_DEG: tuple[float, ...] = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
-"""The ready pose [deg] (``sim_backend.config.READY_JOINTS_DEG``)."""
 
 
 def retries_supported() -> bool:
@@ -99,8 +99,7 @@ def retries_supported() -> bool:
     return EXCLUDE_FIELD in REQUEST_FIELDS
 
 
-@dataclass(frozen=True)
-class RobotExperimentConfig:
+class RobotExperimentConfig(ConfigModel):
     """What to run: ``pairs`` ("object:area" keys among the study pairs, Table V's ten by
     default), ``trials`` per pair and model, ``models`` (``seso``, ``neno``), the run
     ``seed``, the cell's ``realtime_factor`` (0: as fast as possible), ``top_k`` per request,
@@ -109,45 +108,45 @@ class RobotExperimentConfig:
     :data:`GRASP_MODES`), and ``pages``: when none of an attempt's top_k passes verification
     (``no_placement``), the next top_k are asked for, up to this many pages (1: no more)."""
 
-    pairs: tuple[str, ...] = TABLE_V_PAIRS
-    trials: int = 5
-    models: tuple[str, ...] = MODEL_KINDS
-    seed: int = 0
-    realtime_factor: float = 0.0
-    top_k: int = 10
-    max_attempts: int = 5
-    bounds: PerturbationBounds = field(default_factory=PerturbationBounds)
-    request_timeout_s: float = 180.0
-    settle_timeout_s: float = 30.0
-    grasps: str = "choose"
-    pages: int = 3
+    config_error = ExperimentError
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.pairs, tuple) or not self.pairs:
-            raise ExperimentError(f"RobotExperimentConfig.pairs must be a non-empty tuple of pairs, got {self.pairs!r}")
-        for p in self.pairs:
+    pairs: tuple[Str, ...] = Field(TABLE_V_PAIRS, min_length=1)
+    trials: Int = Field(5, ge=1, le=1000)
+    models: tuple[Str, ...] = MODEL_KINDS
+    seed: Int = Field(0, ge=0, le=2**32 - 1)
+    realtime_factor: Float = Field(0.0, ge=0)
+    top_k: Int = Field(10, ge=1, le=20)
+    max_attempts: Int = Field(5, ge=1, le=20)
+    bounds: PerturbationBounds = Field(default_factory=PerturbationBounds)
+    request_timeout_s: Float = Field(180.0, gt=0)
+    settle_timeout_s: Float = Field(30.0, gt=0)
+    grasps: Str = "choose"
+    pages: Int = Field(3, ge=1, le=20)
+
+    @field_validator("pairs")
+    @classmethod
+    def _pairs(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        for p in v:
             parse_pairs(p)  # an unknown or malformed pair is a DatasetError that lists the pairs
-        if len(set(self.pairs)) != len(self.pairs):
-            raise ExperimentError(f"RobotExperimentConfig.pairs has repeated pairs: {list(self.pairs)!r}")
-        if not isinstance(self.models, tuple) or not self.models or any(m not in MODEL_KINDS for m in self.models):
-            raise ExperimentError(
-                f"RobotExperimentConfig.models must be one or more of {choices(MODEL_KINDS)}, got {self.models!r}"
-            )
-        if len(set(self.models)) != len(self.models):
-            raise ExperimentError(f"RobotExperimentConfig.models has repeated kinds: {list(self.models)!r}")
-        if self.grasps not in GRASP_MODES:
-            raise ExperimentError(
-                f"RobotExperimentConfig.grasps {self.grasps!r} is unknown; valid: {choices(GRASP_MODES)}"
-            )
-        check_int(self, "trials", 1, ExperimentError, maximum=1000)
-        check_int(self, "seed", 0, ExperimentError, maximum=2**32 - 1)
-        check_int(self, "top_k", 1, ExperimentError, maximum=20)
-        check_int(self, "max_attempts", 1, ExperimentError, maximum=20)
-        check_int(self, "pages", 1, ExperimentError, maximum=20)
-        check_nonnegative(self, "realtime_factor", error=ExperimentError)
-        check_positive(
-            self, "request_timeout_s", "settle_timeout_s", error=ExperimentError, what="a positive number of seconds"
-        )
+        if len(set(v)) != len(v):
+            raise ValueError(f"RobotExperimentConfig.pairs has repeated pairs: {list(v)!r}")
+        return v
+
+    @field_validator("models")
+    @classmethod
+    def _models(cls, v: tuple[str, ...]) -> tuple[str, ...]:
+        if not v or any(m not in MODEL_KINDS for m in v):
+            raise ValueError(f"RobotExperimentConfig.models must be one or more of {choices(MODEL_KINDS)}, got {v!r}")
+        if len(set(v)) != len(v):
+            raise ValueError(f"RobotExperimentConfig.models has repeated kinds: {list(v)!r}")
+        return v
+
+    @field_validator("grasps")
+    @classmethod
+    def _grasps(cls, v: str) -> str:
+        if v not in GRASP_MODES:
+            raise ValueError(f"RobotExperimentConfig.grasps {v!r} is unknown; valid: {choices(GRASP_MODES)}")
+        return v
 
 
 def _toml_value(v: Any) -> str:
@@ -445,7 +444,7 @@ def run_robot_experiment(
         d.close()
     summary = summarize(trials)
     doc = {
-        "config": asdict(cfg) | {"data": None if data is None else str(data)},
+        "config": cfg.model_dump() | {"data": None if data is None else str(data)},
         "protocol": {
             "neno_hyper": NENO_HYPER,
             "neno_tol": NENO_TOL,

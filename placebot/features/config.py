@@ -3,43 +3,38 @@ the index map and every choice the paper leaves open."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from pydantic import model_validator
 
 from placebot.features.errors import FeatureError
-from placebot.validation import check_int, check_positive
+from placebot.validation.config_model import ConfigModel, Field, Float, Int
 
 FEATURE_VERSION = 1
 """Bumped whenever a feature's definition changes; models record the version they were trained on."""
 
 
-@dataclass(frozen=True)
-class FeatureConfig:
+class FeatureConfig(ConfigModel):
     """Point counts and the constants of the feature definitions."""
 
-    object_points: int = 1000
-    area_points: int = 5000
-    contact_k: int = 20  # the k smallest vertical distances (2 % of the object's points)
-    contact_cell_m: float = 0.01  # horizontal grid of the "area below a point" search
-    cage_scale: float = 1.6  # the 3x3x3 zones span the object's box scaled by this
-    cage_centre_scale: float = 1.05  # ... and the centre zone is the box scaled by this
-    signature_radius_factor: float = 1.5  # environment points within this x rho_max
-    empty: float = -1.0  # value of a feature whose region holds no point
+    config_error = FeatureError
 
-    def __post_init__(self) -> None:
-        check_int(self, "object_points", 10, error=FeatureError)
-        check_int(self, "area_points", 10, error=FeatureError)
-        check_int(self, "contact_k", 1, error=FeatureError)
-        check_positive(
-            self, "contact_cell_m", "cage_scale", "cage_centre_scale", "signature_radius_factor", error=FeatureError
-        )
+    object_points: Int = Field(1000, ge=10)
+    area_points: Int = Field(5000, ge=10)
+    contact_k: Int = Field(20, ge=1)  # the k smallest vertical distances (2 % of the object's points)
+    contact_cell_m: Float = Field(0.01, gt=0)  # horizontal grid of the "area below a point" search
+    cage_scale: Float = Field(1.6, gt=0)  # the 3x3x3 zones span the object's box scaled by this
+    cage_centre_scale: Float = Field(1.05, gt=0)  # ... and the centre zone is the box scaled by this
+    signature_radius_factor: Float = Field(1.5, gt=0)  # environment points within this x rho_max
+    empty: Float = -1.0  # value of a feature whose region holds no point
+
+    @model_validator(mode="after")
+    def _consistent(self) -> FeatureConfig:
         if self.contact_k > self.object_points:
-            raise FeatureError(
-                f"FeatureConfig.contact_k ({self.contact_k}) exceeds object_points ({self.object_points})"
-            )
+            raise ValueError(f"FeatureConfig.contact_k ({self.contact_k}) exceeds object_points ({self.object_points})")
         if not 1.0 <= self.cage_centre_scale < self.cage_scale:
-            raise FeatureError(
+            raise ValueError(
                 f"FeatureConfig needs 1 <= cage_centre_scale ({self.cage_centre_scale}) < cage_scale ({self.cage_scale})"
             )
+        return self
 
     def to_json(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)} | {"version": FEATURE_VERSION}
+        return self.model_dump(mode="json") | {"version": FEATURE_VERSION}

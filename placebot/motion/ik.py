@@ -41,10 +41,11 @@ from __future__ import annotations
 import itertools
 import logging
 import math
-from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
 import pinocchio as pin
+from pydantic import model_validator
 
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import rotation_angle, validate_pose
@@ -53,7 +54,7 @@ from placebot.motion.errors import IKConfigError, JointError, RobotModelError, T
 from placebot.motion.kinematics import VIPER_S850_DH, DHTable
 from placebot.motion.limits import LIMIT_TOLERANCE_RAD
 from placebot.motion.robot_model import RobotModel
-from placebot.validation import check_int, check_positive
+from placebot.validation.config_model import ConfigModel, Field, Float, Int
 
 log = logging.getLogger(__name__)
 
@@ -169,8 +170,7 @@ def closed_form_ik(
     return q, valid
 
 
-@dataclass(frozen=True)
-class IKConfig:
+class IKConfig(ConfigModel):
     """Settings of :class:`InverseKinematics`.
 
     ``weights``: per-joint weights of the distance to the current joints (squared differences).
@@ -184,48 +184,31 @@ class IKConfig:
     closer than ``duplicate_tol_rad`` [rad] in every joint are one.
     """
 
-    weights: tuple[float, ...] = (8.0, 4.0, 4.0, 1.0, 1.0, 1.0)
-    position_tol_m: float = 1e-6
-    rotation_tol_rad: float = 1e-5
-    refine_position_m: float = 1e-10
-    refine_rotation_rad: float = 1e-10
-    max_refine_steps: int = 5
-    damping: float = 1e-12
-    fallback_iterations: int = 100
-    fallback_random_seeds: int = 6
-    fallback_damping: float = 1e-4
-    max_step_rad: float = 0.3
-    duplicate_tol_rad: float = 1e-6
-    seed: int = 0
+    config_error = IKConfigError
 
-    def __post_init__(self) -> None:
-        w = self.weights
-        if not (
-            isinstance(w, tuple)
-            and len(w) == 6
-            and all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) and x > 0 for x in w)
-        ):
-            raise IKConfigError(f"IKConfig.weights must be a tuple of 6 positive numbers, got {w!r}")
-        check_positive(
-            self,
-            "position_tol_m",
-            "rotation_tol_rad",
-            "refine_position_m",
-            "refine_rotation_rad",
-            "damping",
-            "fallback_damping",
-            "max_step_rad",
-            "duplicate_tol_rad",
-            error=IKConfigError,
-        )
-        check_int(self, "max_refine_steps", 0, IKConfigError)
-        check_int(self, "fallback_iterations", 1, IKConfigError)
-        check_int(self, "fallback_random_seeds", 0, IKConfigError)
-        check_int(self, "seed", 0, IKConfigError)
+    weights: tuple[Annotated[Float, Field(gt=0)], ...] = Field(
+        (8.0, 4.0, 4.0, 1.0, 1.0, 1.0), min_length=6, max_length=6
+    )
+    position_tol_m: Float = Field(1e-6, gt=0)
+    rotation_tol_rad: Float = Field(1e-5, gt=0)
+    refine_position_m: Float = Field(1e-10, gt=0)
+    refine_rotation_rad: Float = Field(1e-10, gt=0)
+    max_refine_steps: Int = Field(5, ge=0)
+    damping: Float = Field(1e-12, gt=0)
+    fallback_iterations: Int = Field(100, ge=1)
+    fallback_random_seeds: Int = Field(6, ge=0)
+    fallback_damping: Float = Field(1e-4, gt=0)
+    max_step_rad: Float = Field(0.3, gt=0)
+    duplicate_tol_rad: Float = Field(1e-6, gt=0)
+    seed: Int = Field(0, ge=0)
+
+    @model_validator(mode="after")
+    def _refine_within_tolerance(self) -> IKConfig:
         if self.refine_position_m > self.position_tol_m or self.refine_rotation_rad > self.rotation_tol_rad:
-            raise IKConfigError(
+            raise ValueError(
                 "IKConfig.refine_position_m and refine_rotation_rad must not exceed position_tol_m and rotation_tol_rad"
             )
+        return self
 
 
 def _format_pose(name: str, T: np.ndarray) -> str:

@@ -23,13 +23,14 @@ Defaults and why:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from typing import Annotated, Any
 
 import numpy as np
+from pydantic import field_validator
 
 from placebot.motion.errors import MotionLimitsError
 from placebot.motion.limits import VIPER_S850_JOINT_NAMES
-from placebot.validation import check_positive
+from placebot.validation.config_model import ConfigModel, Field, Float
 
 VIPER_S850_DOFS = 6
 VIPER_S850_MAX_VELOCITY_DEG_S: tuple[float, ...] = (250.0, 250.0, 250.0, 375.0, 375.0, 600.0)
@@ -49,32 +50,18 @@ def joint_name(index: int) -> str:
     return VIPER_S850_JOINT_NAMES[index]
 
 
-def _per_joint(obj: object, name: str, unit: str) -> tuple[float, ...]:
-    """Field ``name`` of ``obj`` as a tuple of positive finite floats, one per joint."""
-    cls = type(obj).__name__
-    raw = getattr(obj, name)
-    try:
-        values = np.asarray(raw, dtype=float)
-    except (TypeError, ValueError):
-        raise MotionLimitsError(
-            f"{cls}.{name} must be {VIPER_S850_DOFS} numbers [{unit}], one per joint joint_1..joint_6, got {raw!r}"
-        ) from None
-    if values.shape != (VIPER_S850_DOFS,):
-        raise MotionLimitsError(
-            f"{cls}.{name} must have {VIPER_S850_DOFS} entries [{unit}], one per joint joint_1..joint_6, "
-            f"got shape {values.shape}"
-        )
-    for i, v in enumerate(values):
-        if isinstance(raw[i], bool) or not (math.isfinite(v) and v > 0):
-            raise MotionLimitsError(
-                f"{cls}.{name}[{i}] ({joint_name(i)}) must be a positive finite number [{unit}], got {raw[i]!r}"
-            )
-    return tuple(float(v) for v in values)
+PerJoint = Annotated[
+    tuple[Annotated[Float, Field(gt=0)], ...], Field(min_length=VIPER_S850_DOFS, max_length=VIPER_S850_DOFS)
+]
+"""6 positive finite numbers, one per joint joint_1..joint_6."""
 
 
-@dataclass(frozen=True)
-class MotionLimits:
-    """Per-joint motion limits and the controller rate.
+def _as_list(v: Any) -> Any:
+    return v.tolist() if isinstance(v, np.ndarray) else v
+
+
+class MotionLimits(ConfigModel):
+    """Per-joint motion limits and the controller rate (``[motion.limits]``).
 
     Attributes:
         velocity_rad_s: top joint speeds [rad/s], at most the published ceiling.
@@ -85,27 +72,40 @@ class MotionLimits:
         rate_hz: controller rate [Hz]; trajectory durations are multiples of ``1 / rate_hz``.
     """
 
-    velocity_rad_s: tuple[float, ...] = VIPER_S850_MAX_VELOCITY_RAD_S
-    acceleration_rad_s2: tuple[float, ...] = DEFAULT_ACCELERATION_RAD_S2
-    jerk_rad_s3: tuple[float, ...] = DEFAULT_JERK_RAD_S3
-    speed_scale: float = 1.0
-    rate_hz: float = 500.0
+    config_error = MotionLimitsError
 
-    def __post_init__(self) -> None:
-        cls = type(self).__name__
-        for name, unit in (("velocity_rad_s", "rad/s"), ("acceleration_rad_s2", "rad/s^2"), ("jerk_rad_s3", "rad/s^3")):
-            object.__setattr__(self, name, _per_joint(self, name, unit))
-        for i, (v, ceiling) in enumerate(zip(self.velocity_rad_s, VIPER_S850_MAX_VELOCITY_RAD_S)):
-            if v > ceiling * (1.0 + CEILING_RTOL):
-                raise MotionLimitsError(
-                    f"{cls}.velocity_rad_s[{i}] ({joint_name(i)}) = {v:.6g} rad/s exceeds the published ceiling "
+    velocity_rad_s: PerJoint = VIPER_S850_MAX_VELOCITY_RAD_S
+    acceleration_rad_s2: PerJoint = DEFAULT_ACCELERATION_RAD_S2
+    jerk_rad_s3: PerJoint = DEFAULT_JERK_RAD_S3
+    speed_scale: Float = Field(1.0, gt=0, le=1)
+    rate_hz: Float = Field(500.0, gt=0)
+
+    def __init__(self, /, *args: Any, **data: Any) -> None:
+        names = list(type(self).model_fields)
+        if len(args) > len(names):
+            raise MotionLimitsError(f"MotionLimits takes at most {len(names)} values, got {len(args)}")
+        super().__init__(**dict(zip(names, args)), **data)
+
+    @classmethod
+    def item_label(cls, name: str, index: int) -> str:
+        return f" ({joint_name(index)})" if 0 <= index < VIPER_S850_DOFS else ""
+
+    @field_validator("velocity_rad_s", "acceleration_rad_s2", "jerk_rad_s3", mode="before")
+    @classmethod
+    def _arrays(cls, v: Any) -> Any:
+        return _as_list(v)
+
+    @field_validator("velocity_rad_s")
+    @classmethod
+    def _ceiling(cls, v: tuple[float, ...]) -> tuple[float, ...]:
+        for i, (x, ceiling) in enumerate(zip(v, VIPER_S850_MAX_VELOCITY_RAD_S)):
+            if x > ceiling * (1.0 + CEILING_RTOL):
+                raise ValueError(
+                    f"MotionLimits.velocity_rad_s[{i}] ({joint_name(i)}) = {x:.6g} rad/s exceeds the published ceiling "
                     f"of the Viper s850, {ceiling:.6g} rad/s ({VIPER_S850_MAX_VELOCITY_DEG_S[i]:g} deg/s); "
                     f"accepted: (0, {ceiling:.6g}]"
                 )
-        s = self.speed_scale
-        if isinstance(s, bool) or not isinstance(s, (int, float)) or not (0.0 < s <= 1.0):
-            raise MotionLimitsError(f"{cls}.speed_scale must be a number in (0, 1], got {s!r}")
-        check_positive(self, "rate_hz", error=MotionLimitsError, what="a positive finite number [Hz]")
+        return v
 
     @property
     def dofs(self) -> int:

@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from placebot.errors import choices
+from placebot.motion.collision.cell import READY_JOINTS_DEG
 from placebot.motion.errors import JointError, JointLimitsError, RobotModelError
 from placebot.motion.limits import VIPER_S850_JOINT_NAMES, JointLimits
 
@@ -38,9 +39,8 @@ ARM_ONLY_URDF = "viper_s850.urdf"
 FINGER_JOINTS: tuple[str, ...] = ("finger_left_joint", "finger_right_joint")
 MAX_GRIPPER_OPENING_M = 0.05
 
-VIPER_S850_READY_Q = np.radians([0.0, -90.0, 180.0, 0.0, 90.0, 0.0])
-"""A ready configuration [rad]: upper arm vertical, forearm horizontal and forward, the tool
-pointing straight down; ``tool0`` at (0.48, 0, 0.71) m."""
+VIPER_S850_READY_Q = np.radians(READY_JOINTS_DEG)
+"""The ready pose [rad] (:data:`placebot.motion.collision.cell.READY_JOINTS_DEG`)."""
 VIPER_S850_READY_Q.setflags(write=False)
 
 _REFERENCES = {

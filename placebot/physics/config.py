@@ -34,99 +34,71 @@ Defaults and why:
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from pydantic import model_validator
 
 from placebot.physics.errors import PhysicsConfigError
-from placebot.validation import check_int, check_nonnegative, check_positive
+from placebot.validation.config_model import Bool, ConfigModel, Field, Float, Int
 
 
-@dataclass(frozen=True)
-class PhysicsConfig:
-    """Settings of one PyBullet world."""
+class PhysicsConfig(ConfigModel):
+    """Settings of one PyBullet world: the step [s], solver iterations, gravity [m/s^2], the
+    contact coefficients, damping, and Bullet's collision margin [m]."""
 
-    time_step_s: float = 1.0 / 480.0
-    solver_iterations: int = 50
-    gravity_m_s2: float = 9.81
-    friction: float = 0.5
-    rolling_friction: float = 0.0001
-    spinning_friction: float = 0.0
-    restitution: float = 0.0
-    linear_damping: float = 0.0
-    angular_damping: float = 0.0
-    collision_margin_m: float = 0.0002
+    config_error = PhysicsConfigError
 
-    def __post_init__(self) -> None:
-        check_positive(self, "time_step_s", "gravity_m_s2", error=PhysicsConfigError)
-        check_nonnegative(
-            self,
-            "friction",
-            "rolling_friction",
-            "spinning_friction",
-            "restitution",
-            "linear_damping",
-            "angular_damping",
-            "collision_margin_m",
-            error=PhysicsConfigError,
-        )
-        check_int(self, "solver_iterations", 1, PhysicsConfigError)
-        if self.time_step_s > 0.01:
-            raise PhysicsConfigError(
-                f"PhysicsConfig.time_step_s {self.time_step_s} s is too coarse; accepted: <= 0.01 s"
+    time_step_s: Float = Field(1.0 / 480.0, gt=0, le=0.01)
+    solver_iterations: Int = Field(50, ge=1)
+    gravity_m_s2: Float = Field(9.81, gt=0)
+    friction: Float = Field(0.5, ge=0)
+    rolling_friction: Float = Field(0.0001, ge=0)
+    spinning_friction: Float = Field(0.0, ge=0)
+    restitution: Float = Field(0.0, ge=0, le=1)
+    linear_damping: Float = Field(0.0, ge=0)
+    angular_damping: Float = Field(0.0, ge=0)
+    collision_margin_m: Float = Field(0.0002, ge=0)
+
+
+class StabilityConfig(ConfigModel):
+    """How a placement is simulated and judged stable (the ``[physics]`` section: these keys,
+    and the world's in ``[physics.world]``). The simulated cell judges a released object by
+    the same thresholds."""
+
+    config_error = PhysicsConfigError
+
+    world: PhysicsConfig = Field(default_factory=PhysicsConfig)
+    max_time_s: Float = Field(3.0, gt=0)
+    min_time_s: Float = Field(0.3, gt=0)
+    settle_window_s: Float = Field(0.25, gt=0)
+    check_every_steps: Int = Field(4, ge=1)
+    energy_delta_j_per_kg: Float = Field(1e-6, gt=0)
+    settle_speed_m_s: Float = Field(0.01, gt=0)
+    translation_tol_m: Float = Field(0.03, gt=0)
+    rotation_tol_deg: Float = Field(20.0, gt=0)
+    abort_factor: Float = Field(3.0, ge=1)
+    batch_size: Int = Field(32, ge=1)
+    perturb: Bool = True
+    perturb_speed_m_s: Float = Field(0.005, ge=0)
+    perturb_second_after_s: Float = Field(0.25, gt=0)
+
+    @model_validator(mode="after")
+    def _times(self) -> StabilityConfig:
+        if self.min_time_s > self.max_time_s:
+            raise ValueError(
+                f"StabilityConfig.min_time_s ({self.min_time_s}) must not exceed max_time_s ({self.max_time_s})"
             )
-        if self.restitution > 1:
-            raise PhysicsConfigError(f"PhysicsConfig.restitution must be in [0, 1], got {self.restitution}")
-
-
-@dataclass(frozen=True)
-class StabilityConfig:
-    """How a placement is simulated and judged stable."""
-
-    physics: PhysicsConfig = field(default_factory=PhysicsConfig)
-    max_time_s: float = 3.0
-    min_time_s: float = 0.3
-    settle_window_s: float = 0.25
-    check_every_steps: int = 4
-    energy_delta_j_per_kg: float = 1e-6
-    settle_speed_m_s: float = 0.01
-    translation_tol_m: float = 0.03
-    rotation_tol_deg: float = 20.0
-    abort_factor: float = 3.0
-    batch_size: int = 32
-    perturb: bool = True
-    perturb_speed_m_s: float = 0.005
-    perturb_second_after_s: float = 0.25
-
-    def __post_init__(self) -> None:
-        check_positive(
-            self,
-            "max_time_s",
-            "min_time_s",
-            "settle_window_s",
-            "energy_delta_j_per_kg",
-            "settle_speed_m_s",
-            "translation_tol_m",
-            "rotation_tol_deg",
-            "perturb_second_after_s",
-            error=PhysicsConfigError,
-        )
         if self.perturb_second_after_s + self.min_time_s > self.max_time_s:
-            raise PhysicsConfigError(
+            raise ValueError(
                 f"StabilityConfig.perturb_second_after_s ({self.perturb_second_after_s}) + min_time_s "
                 f"({self.min_time_s}) must not exceed max_time_s ({self.max_time_s})"
             )
-        check_nonnegative(self, "perturb_speed_m_s", error=PhysicsConfigError)
-        if not isinstance(self.perturb, bool):
-            raise PhysicsConfigError(f"StabilityConfig.perturb must be true or false, got {self.perturb!r}")
-        if self.min_time_s > self.max_time_s:
-            raise PhysicsConfigError(
-                f"StabilityConfig.min_time_s ({self.min_time_s}) must not exceed max_time_s ({self.max_time_s})"
-            )
-        if self.abort_factor < 1:
-            raise PhysicsConfigError(f"StabilityConfig.abort_factor must be >= 1, got {self.abort_factor}")
-        check_int(self, "check_every_steps", 1, PhysicsConfigError)
-        check_int(self, "batch_size", 1, PhysicsConfigError)
+        return self
+
+    @property
+    def physics(self) -> PhysicsConfig:
+        """The world's settings (``world``)."""
+        return self.world
 
     def to_json(self) -> dict:
-        out = {f.name: getattr(self, f.name) for f in fields(self) if f.name != "physics"}
-        out["physics"] = {f.name: getattr(self.physics, f.name) for f in fields(self.physics)}
+        out = self.model_dump(mode="json", exclude={"world"})
+        out["physics"] = self.world.model_dump(mode="json")
         return out

@@ -13,19 +13,22 @@ from __future__ import annotations
 
 import math
 import re
-from dataclasses import dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
+from pydantic import ValidationInfo, field_validator, model_validator
 
-from placebot.errors import choices
+from placebot.errors import PlacebotError, choices
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import make_pose, rot_x, rot_y, rot_z, validate_pose
 from placebot.io.toml_file import read_toml
+from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
+from placebot.motion.planning.config import PlaceConfig
+from placebot.physics.config import StabilityConfig
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.registry import AREA_NAMES, MESH_SUFFIXES, OBJECT_NAMES
-from placebot.validation import check_int, check_positive
+from placebot.validation.config_model import Bool, ConfigModel, Field, Float, Int, Str
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
 SHIPPED_MODEL = Path(__file__).resolve().parents[1] / "models" / "shared_all.npz"
@@ -34,22 +37,6 @@ ZENOH_MODES: tuple[str, ...] = ("peer", "client")
 DEFAULT_AREA_POSITION_M = (0.5, 0.0, 0.0)
 _KEY_RE = re.compile(r"^[A-Za-z0-9_\-]+(/[A-Za-z0-9_\-]+)*$")
 _HOSTPORT_RE = re.compile(r"^(\[[0-9a-fA-F:]+\]|[A-Za-z0-9.\-]+):([0-9]{1,5})$")
-
-
-def _err(obj: object, name: str, what: str, value: object) -> ServiceConfigError:
-    return ServiceConfigError(f"{type(obj).__name__}.{name} must be {what}, got {value!r}")
-
-
-def _check_bool(obj: object, *names: str) -> None:
-    for n in names:
-        if not isinstance(getattr(obj, n), bool):
-            raise _err(obj, n, "true or false", getattr(obj, n))
-
-
-def _check_str(obj: object, *names: str) -> None:
-    for n in names:
-        if not isinstance(getattr(obj, n), str):
-            raise _err(obj, n, "a string", getattr(obj, n))
 
 
 def check_key_prefix(value: object, what: str) -> str:
@@ -80,35 +67,31 @@ def check_endpoint(value: object, what: str) -> str:
     return value
 
 
-def _check_endpoints(obj: object, name: str) -> None:
-    v = getattr(obj, name)
-    if not isinstance(v, tuple):
-        raise _err(obj, name, "a list of endpoints", v)
-    for i, e in enumerate(v):
-        check_endpoint(e, f"{type(obj).__name__}.{name}[{i}]")
-
-
-@dataclass(frozen=True)
-class ZenohSettings:
+class ZenohSettings(ConfigModel):
     """The daemon's Zenoh session: where it listens and connects, and its key prefix."""
 
-    mode: str = "peer"
-    listen: tuple[str, ...] = (DEFAULT_ENDPOINT,)
-    connect: tuple[str, ...] = ()
-    multicast_scouting: bool = False
-    prefix: str = "placebot"
+    config_error = ServiceConfigError
 
-    def __post_init__(self) -> None:
-        if self.mode not in ZENOH_MODES:
-            raise ServiceConfigError(f"ZenohSettings.mode must be one of {choices(ZENOH_MODES)}, got {self.mode!r}")
-        _check_endpoints(self, "listen")
-        _check_endpoints(self, "connect")
-        _check_bool(self, "multicast_scouting")
-        check_key_prefix(self.prefix, "ZenohSettings.prefix")
+    mode: Literal["peer", "client"] = "peer"
+    listen: tuple[Str, ...] = (DEFAULT_ENDPOINT,)
+    connect: tuple[Str, ...] = ()
+    multicast_scouting: Bool = False
+    prefix: Str = "placebot"
+
+    @field_validator("listen", "connect", mode="before")
+    @classmethod
+    def _endpoint_list(cls, v: Any, info: ValidationInfo) -> Any:
+        if not isinstance(v, (list, tuple)):
+            raise ValueError(f"must be a list of endpoints, got {v!r}")
+        return [check_endpoint(e, f"ZenohSettings.{info.field_name}[{i}]") for i, e in enumerate(v)]
+
+    @field_validator("prefix", mode="before")
+    @classmethod
+    def _prefix(cls, v: Any) -> Any:
+        return check_key_prefix(v, "ZenohSettings.prefix")
 
 
-@dataclass(frozen=True)
-class ServiceSettings:
+class ServiceSettings(ConfigModel):
     """The request queue and the daemon's own clocks.
 
     ``queue_size`` requests wait behind the one being served (more get ``busy``);
@@ -117,42 +100,37 @@ class ServiceSettings:
     ``shutdown_grace_s`` [s] to finish its stage before it is answered ``shutting_down``.
     """
 
-    queue_size: int = 4
-    max_request_bytes: int = 65536
-    status_period_s: float = 1.0
-    shutdown_grace_s: float = 5.0
+    config_error = ServiceConfigError
 
-    def __post_init__(self) -> None:
-        check_int(self, "queue_size", 1, ServiceConfigError, maximum=1000)
-        check_int(self, "max_request_bytes", 256, ServiceConfigError, maximum=16 * 1024 * 1024)
-        check_positive(
-            self, "status_period_s", "shutdown_grace_s", error=ServiceConfigError, what="a positive number of seconds"
-        )
+    queue_size: Int = Field(4, ge=1, le=1000)
+    max_request_bytes: Int = Field(65536, ge=256, le=16 * 1024 * 1024)
+    status_period_s: Float = Field(1.0, gt=0)
+    shutdown_grace_s: Float = Field(5.0, gt=0)
 
 
-@dataclass(frozen=True)
-class RankingSettings:
+class RankingSettings(ConfigModel):
     """The model and the candidates: ``model`` is a file from ``placebot train`` ("" is the
     shipped model); candidates are drawn with ``seed``; a request ranks ``default_top_k``
     unless it asks for up to ``max_top_k``; the scored candidates of up to ``cache_pairs``
     (object, area) pairs are kept, and those of ``preload`` ("object:area") are scored at
     start-up, before the daemon reports ready."""
 
-    model: str = ""
-    seed: int = 0
-    default_top_k: int = 5
-    max_top_k: int = 20
-    cache_pairs: int = 16
-    preload: tuple[str, ...] = ()
+    config_error = ServiceConfigError
 
-    def __post_init__(self) -> None:
-        _check_str(self, "model")
-        check_int(self, "seed", 0, ServiceConfigError, maximum=2**32 - 1)
-        check_int(self, "max_top_k", 1, ServiceConfigError, maximum=1000)
-        check_int(self, "default_top_k", 1, ServiceConfigError, maximum=self.max_top_k)
-        check_int(self, "cache_pairs", 1, ServiceConfigError, maximum=1000)
-        if not isinstance(self.preload, tuple) or not all(isinstance(p, str) for p in self.preload):
-            raise _err(self, "preload", 'a list of "object:area" strings', self.preload)
+    model: Str = ""
+    seed: Int = Field(0, ge=0, le=2**32 - 1)
+    default_top_k: Int = Field(5, ge=1)
+    max_top_k: Int = Field(20, ge=1, le=1000)
+    cache_pairs: Int = Field(16, ge=1, le=1000)
+    preload: tuple[Str, ...] = ()
+
+    @model_validator(mode="after")
+    def _default_within_max(self) -> RankingSettings:
+        if self.default_top_k > self.max_top_k:
+            raise ValueError(
+                f"RankingSettings.default_top_k must be an integer in [1, {self.max_top_k}], got {self.default_top_k!r}"
+            )
+        return self
 
     def model_path(self, base_dir: Path | None = None) -> Path:
         """The model file: the shipped one for "", else ``model`` (relative to ``base_dir``)."""
@@ -162,8 +140,7 @@ class RankingSettings:
         return p if p.is_absolute() or base_dir is None else base_dir / p
 
 
-@dataclass(frozen=True)
-class VerifySettings:
+class VerifySettings(ConfigModel):
     """Whether a request that does not say verifies its top placements in PyBullet; and, for
     requests that execute, how many are verified at a time, in rank order, before the
     verified ones of that batch are planned (``batch``; 0: verify all ``top_k`` first). The
@@ -177,25 +154,15 @@ class VerifySettings:
     ``preload_top_k``: the pairs of ``ranking.preload`` also have their best this many
     candidates verified before READY (0: none)."""
 
-    default: bool = True
-    batch: int = 2
-    cache: bool = True
-    preload_top_k: int = 10
+    config_error = ServiceConfigError
 
-    def __post_init__(self) -> None:
-        _check_bool(self, "default", "cache")
-        if (
-            isinstance(self.preload_top_k, bool)
-            or not isinstance(self.preload_top_k, int)
-            or not 0 <= self.preload_top_k <= 20
-        ):
-            raise _err(self, "preload_top_k", "an integer in [0, 20]", self.preload_top_k)
-        if isinstance(self.batch, bool) or not isinstance(self.batch, int) or not 0 <= self.batch <= 100:
-            raise _err(self, "batch", "an integer in [0, 100]", self.batch)
+    default: Bool = True
+    batch: Int = Field(2, ge=0, le=100)
+    cache: Bool = True
+    preload_top_k: Int = Field(10, ge=0, le=20)
 
 
-@dataclass(frozen=True)
-class ArmSettings:
+class ArmSettings(ConfigModel):
     """The arm node: ``driver`` ``"none"`` (no arm: ``execute`` requests get ``no_arm``) or a
     registered arm type (``"zenoh"``: the node at ``{zenoh.prefix}/{node}``, with its gripper).
 
@@ -206,100 +173,103 @@ class ArmSettings:
     command must finish within it.
     """
 
-    driver: str = "none"
-    node: str = "arm"
-    joint_state_timeout_s: float = 0.5
-    command_timeout_s: float = 2.0
-    trajectory_margin_s: float = 5.0
-    goal_tolerance_rad: float = 0.01
-    gripper_timeout_s: float = 5.0
+    config_error = ServiceConfigError
 
-    def __post_init__(self) -> None:
+    driver: Str = "none"
+    node: Str = "arm"
+    joint_state_timeout_s: Float = Field(0.5, gt=0)
+    command_timeout_s: Float = Field(2.0, gt=0)
+    trajectory_margin_s: Float = Field(5.0, gt=0)
+    goal_tolerance_rad: Float = Field(0.01, gt=0)
+    gripper_timeout_s: Float = Field(5.0, gt=0)
+
+    @field_validator("driver")
+    @classmethod
+    def _driver(cls, v: str) -> str:
         from placebot.devices.registry import device_types
 
         valid = ("none",) + device_types("arm")
-        if self.driver not in valid:
-            raise ServiceConfigError(f"ArmSettings.driver must be one of {choices(valid)}, got {self.driver!r}")
-        check_key_prefix(self.node, "ArmSettings.node")
-        check_positive(
-            self,
-            "joint_state_timeout_s",
-            "command_timeout_s",
-            "trajectory_margin_s",
-            "gripper_timeout_s",
-            error=ServiceConfigError,
-            what="a positive number of seconds",
-        )
-        check_positive(self, "goal_tolerance_rad", error=ServiceConfigError, what="a positive number of radians")
+        if v not in valid:
+            raise ValueError(f"must be one of {choices(valid)}, got {v!r}")
+        return v
+
+    @field_validator("node", mode="before")
+    @classmethod
+    def _node(cls, v: Any) -> Any:
+        return check_key_prefix(v, "ArmSettings.node")
 
 
-@dataclass(frozen=True)
-class PlanningSettings:
+class PlanningSettings(ConfigModel):
     """The place-motion planner: ``"none"`` (``execute`` requests get ``planning_unavailable``),
-    a registered planner name, or ``"module:attribute"`` naming a :class:`Planner` factory;
-    up to ``max_attempts`` verified placements are tried, best first, before
-    ``planning_failed``. A request that plans without executing plans from the arm's joints
-    when its node is alive, else from ``start_joints_deg`` [deg] (the ready pose)."""
+    a registered planner name, or ``"module:attribute"`` naming a :class:`Planner` factory
+    (called with the ``[motion]`` section, its ``cell`` the ``[cell]`` section); up to
+    ``max_attempts`` verified placements are tried, best first, before ``planning_failed``. A
+    request that plans without executing plans from the arm's joints when its node is alive,
+    else from ``start_joints_deg`` [deg] (by default the cell's ready pose, ``[cell]
+    ready_joints_deg``)."""
 
-    planner: str = "viper-s850"
-    max_attempts: int = 5
-    start_joints_deg: tuple[float, ...] = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
+    config_error = ServiceConfigError
 
-    def __post_init__(self) -> None:
-        _check_str(self, "planner")
-        if not self.planner:
-            raise _err(self, "planner", '"none", a planner name or "module:attribute"', self.planner)
-        check_int(self, "max_attempts", 1, ServiceConfigError, maximum=100)
-        q = self.start_joints_deg
-        if (
-            not isinstance(q, (list, tuple))
-            or len(q) != 6
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in q)
-        ):
-            raise _err(self, "start_joints_deg", "6 finite joint angles [deg]", q)
-        object.__setattr__(self, "start_joints_deg", tuple(float(x) for x in q))
+    planner: Str = Field("viper-s850", min_length=1)
+    max_attempts: Int = Field(5, ge=1, le=100)
+    start_joints_deg: tuple[Float, ...] = Field(READY_JOINTS_DEG, min_length=6, max_length=6)
 
 
-@dataclass(frozen=True)
-class ClientSettings:
+class ClientSettings(ConfigModel):
     """``placebot place``: it connects to ``connect`` (empty: the daemon's ``zenoh.listen``)
     and waits ``timeout_s`` [s] for the reply."""
 
-    connect: tuple[str, ...] = ()
-    timeout_s: float = 60.0
+    config_error = ServiceConfigError
 
-    def __post_init__(self) -> None:
-        _check_endpoints(self, "connect")
-        check_positive(self, "timeout_s", error=ServiceConfigError, what="a positive number of seconds")
+    connect: tuple[Str, ...] = ()
+    timeout_s: Float = Field(60.0, gt=0)
+
+    @field_validator("connect", mode="before")
+    @classmethod
+    def _endpoint_list(cls, v: Any) -> Any:
+        if not isinstance(v, (list, tuple)):
+            raise ValueError(f"must be a list of endpoints, got {v!r}")
+        return [check_endpoint(e, f"ClientSettings.connect[{i}]") for i, e in enumerate(v)]
 
 
-@dataclass(frozen=True, eq=False)
-class AreaSettings:
+class AreaSettings(ConfigModel):
     """One placing area the daemon serves: its request name, its shape (a database area name
     or a mesh file) and its pose in the robot's base frame ``T_base_area`` (4,4)."""
+
+    config_error = ServiceConfigError
 
     name: str
     shape: str
     T_base_area: np.ndarray
 
-    def __post_init__(self) -> None:
-        if not isinstance(self.name, str) or not _KEY_RE.match(self.name) or "/" in self.name:
-            raise ServiceConfigError(f"area name must be letters, digits, '-' or '_', got {self.name!r}")
-        if not isinstance(self.shape, str) or not self.shape:
-            raise ServiceConfigError(f"areas.{self.name}.shape must be an area name or a mesh file, got {self.shape!r}")
-        if Path(self.shape).suffix.lower() in MESH_SUFFIXES:
-            if not Path(self.shape).is_file():
-                raise ServiceConfigError(f"areas.{self.name}.shape: mesh file {self.shape!r} does not exist")
-        elif self.shape not in AREA_NAMES:
-            raise ServiceConfigError(
-                f"areas.{self.name}.shape {self.shape!r} is unknown; valid: {choices(AREA_NAMES)}, "
+    __eq__ = object.__eq__
+    __hash__ = object.__hash__
+
+    @model_validator(mode="before")
+    @classmethod
+    def _check(cls, d: Any) -> Any:
+        name, shape = d.get("name"), d.get("shape")
+        if not isinstance(name, str) or not _KEY_RE.match(name) or "/" in name:
+            raise ValueError(f"area name must be letters, digits, '-' or '_', got {name!r}")
+        if not isinstance(shape, str) or not shape:
+            raise ValueError(f"areas.{name}.shape must be an area name or a mesh file, got {shape!r}")
+        if Path(shape).suffix.lower() in MESH_SUFFIXES:
+            if not Path(shape).is_file():
+                raise ValueError(f"areas.{name}.shape: mesh file {shape!r} does not exist")
+        elif shape not in AREA_NAMES:
+            raise ValueError(
+                f"areas.{name}.shape {shape!r} is unknown; valid: {choices(AREA_NAMES)}, "
                 f"or a mesh file ({', '.join(MESH_SUFFIXES)})"
             )
         try:
-            T = validate_pose(self.T_base_area, f"areas.{self.name}.T_base_area")
+            T = validate_pose(d.get("T_base_area"), f"areas.{name}.T_base_area")
         except PoseError as exc:
-            raise ServiceConfigError(str(exc)) from exc
-        object.__setattr__(self, "T_base_area", T)
+            raise ValueError(str(exc)) from None
+        return {**d, "T_base_area": T}
+
+    def to_toml(self) -> dict[str, Any]:
+        """The ``[areas.NAME]`` table: its shape and ``T_base_area`` (row-major)."""
+        return {"shape": self.shape, "T_base_area": self.T_base_area.tolist()}
 
 
 def pose_from_xyz_rpy(position_m: object, rpy_deg: object, what: str) -> np.ndarray:
@@ -344,41 +314,63 @@ def default_areas() -> tuple[AreaSettings, ...]:
     return tuple(out)
 
 
-@dataclass(frozen=True, eq=False)
-class DaemonConfig:
-    """Everything ``placebot serve`` and ``placebot place`` read from the TOML file."""
+class DaemonConfig(ConfigModel):
+    """Everything ``placebot serve`` and ``placebot place`` read from the TOML file: one field
+    per section (the simulated cell's ``[sim]`` is in ``sim_backend.config``)."""
 
-    zenoh: ZenohSettings = field(default_factory=ZenohSettings)
-    service: ServiceSettings = field(default_factory=ServiceSettings)
-    ranking: RankingSettings = field(default_factory=RankingSettings)
-    verify: VerifySettings = field(default_factory=VerifySettings)
-    arm: ArmSettings = field(default_factory=ArmSettings)
-    planning: PlanningSettings = field(default_factory=PlanningSettings)
-    client: ClientSettings = field(default_factory=ClientSettings)
-    areas: tuple[AreaSettings, ...] = field(default_factory=default_areas)
-    base_dir: Path | None = None  # the folder of the file, for relative paths
-    source: str = "built-in defaults"
+    config_error = ServiceConfigError
 
-    def __post_init__(self) -> None:
+    zenoh: ZenohSettings = Field(default_factory=ZenohSettings)
+    service: ServiceSettings = Field(default_factory=ServiceSettings)
+    ranking: RankingSettings = Field(default_factory=RankingSettings)
+    verify: VerifySettings = Field(default_factory=VerifySettings)
+    arm: ArmSettings = Field(default_factory=ArmSettings)
+    planning: PlanningSettings = Field(default_factory=PlanningSettings)
+    client: ClientSettings = Field(default_factory=ClientSettings)
+    physics: StabilityConfig = Field(default_factory=StabilityConfig)
+    motion: PlaceConfig = Field(default_factory=PlaceConfig)
+    cell: CellLayout = Field(default_factory=CellLayout)
+    areas: tuple[AreaSettings, ...] = Field(default_factory=default_areas)
+    base_dir: Path | None = Field(None, exclude=True)  # the folder of the file, for relative paths
+    source: str = Field("built-in defaults", exclude=True)
+
+    __eq__ = object.__eq__
+    __hash__ = object.__hash__
+
+    @model_validator(mode="after")
+    def _consistent(self) -> DaemonConfig:
         names = [a.name for a in self.areas]
         if not names:
-            raise ServiceConfigError("the configuration has no placing areas; add at least one [areas.NAME] table")
+            raise ValueError("the configuration has no placing areas; add at least one [areas.NAME] table")
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
-            raise ServiceConfigError(f"areas named twice: {choices(dup)}")
+            raise ValueError(f"areas named twice: {choices(dup)}")
         for p in self.ranking.preload:
             o, sep, a = p.partition(":")
             if not sep or o not in OBJECT_NAMES or a not in names:
-                raise ServiceConfigError(
+                raise ValueError(
                     f"ranking.preload entry {p!r} must be 'object:area' with an object of "
                     f"{choices(OBJECT_NAMES)} and a configured area of {choices(names)}"
                 )
         model = self.ranking.model_path(self.base_dir)
         if not model.is_file():
-            raise ServiceConfigError(
+            raise ValueError(
                 f"ranking.model {str(model)!r} does not exist; give a model file from "
                 "'placebot train', or \"\" for the shipped model"
             )
+        return self
+
+    def effective(self) -> dict[str, Any]:
+        """Every section with every key, defaults included, as a TOML-ready document (the
+        areas by ``T_base_area``)."""
+        doc: dict[str, Any] = {name: getattr(self, name).model_dump(mode="json") for name in SECTIONS}
+        doc["areas"] = {a.name: a.to_toml() for a in self.areas}
+        return doc
+
+    @property
+    def place_config(self) -> PlaceConfig:
+        """The planner's section, ``[motion]``, with the cell of ``[cell]``."""
+        return self.motion.replace(cell=self.cell)
 
     def area(self, name: str) -> AreaSettings:
         for a in self.areas:
@@ -395,27 +387,35 @@ class DaemonConfig:
         return self.ranking.model_path(self.base_dir)
 
 
-_SECTIONS: dict[str, type] = {
-    "zenoh": ZenohSettings,
-    "service": ServiceSettings,
-    "ranking": RankingSettings,
-    "verify": VerifySettings,
-    "arm": ArmSettings,
-    "planning": PlanningSettings,
-    "client": ClientSettings,
+SECTIONS: dict[str, type[ConfigModel]] = {
+    name: info.annotation  # type: ignore[misc]
+    for name, info in DaemonConfig.model_fields.items()
+    if isinstance(info.annotation, type) and issubclass(info.annotation, ConfigModel)
 }
+"""The TOML sections of the daemon, by name: each the model of its section. A new section is
+one field of :class:`DaemonConfig` (a :class:`ConfigModel` from the package it configures)."""
 _AREA_KEYS = ("shape", "position_m", "rpy_deg", "T_base_area")
 
 
-def _section(cls: type, name: str, table: object) -> Any:
-    if not isinstance(table, dict):
-        raise ServiceConfigError(f"[{name}] must be a table, got {table!r}")
-    valid = [f.name for f in fields(cls)]
-    unknown = sorted(set(table) - set(valid))
-    if unknown:
-        raise ServiceConfigError(f"unknown key(s) {choices(unknown)} in [{name}]; valid keys: {choices(valid)}")
-    kwargs = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
-    return cls(**kwargs)
+def _section(cls: type[ConfigModel], name: str, table: object) -> Any:
+    """Section ``[name]`` (nested sections as sub-tables, e.g. ``[motion.limits]``)."""
+    if isinstance(table, dict):
+        table = {
+            k: _section(cls.model_fields[k].annotation, f"{name}.{k}", v)  # type: ignore[arg-type]
+            if k in cls.model_fields and _is_section(cls.model_fields[k].annotation) and isinstance(v, dict)
+            else v
+            for k, v in table.items()
+        }
+    try:
+        return cls.from_table(table, f"[{name}]")
+    except ServiceConfigError:
+        raise
+    except PlacebotError as exc:  # a section of another package: its own error class
+        raise ServiceConfigError(f"[{name}] {exc}") from exc
+
+
+def _is_section(tp: object) -> bool:
+    return isinstance(tp, type) and issubclass(tp, ConfigModel)
 
 
 def _area(name: str, table: object, base_dir: Path | None) -> AreaSettings:
@@ -442,11 +442,24 @@ def _area(name: str, table: object, base_dir: Path | None) -> AreaSettings:
 
 def config_from_dict(d: dict[str, Any], base_dir: Path | None = None, source: str = "a dictionary") -> DaemonConfig:
     """A validated :class:`DaemonConfig` from the tables of a parsed TOML document."""
-    valid = list(_SECTIONS) + ["areas", "sim"]  # [sim] belongs to the simulated cell (sim_backend/config.py)
+    valid = list(SECTIONS) + ["areas", "sim"]  # [sim] belongs to the simulated cell (sim_backend/config.py)
     unknown = sorted(set(d) - set(valid))
     if unknown:
         raise ServiceConfigError(f"unknown section(s) {choices(unknown)} in {source}; valid sections: {choices(valid)}")
-    kwargs: dict[str, Any] = {name: _section(cls, name, d[name]) for name, cls in _SECTIONS.items() if name in d}
+    kwargs: dict[str, Any] = {}
+    errors: list[str] = []
+    for name, cls in SECTIONS.items():
+        if name in d:
+            try:
+                kwargs[name] = _section(cls, name, d[name])
+            except ServiceConfigError as exc:
+                errors.append(str(exc))
+    if errors:  # every bad section, not only the first
+        raise ServiceConfigError("; ".join(errors))
+    if "start_joints_deg" not in d.get("planning", {}) and "cell" in kwargs:  # the ready pose, by default
+        kwargs["planning"] = kwargs.get("planning", PlanningSettings()).replace(
+            start_joints_deg=kwargs["cell"].ready_joints_deg
+        )
     if "areas" in d:
         if not isinstance(d["areas"], dict):
             raise ServiceConfigError(f"[areas] must be a table of [areas.NAME] tables, got {d['areas']!r}")

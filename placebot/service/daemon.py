@@ -96,7 +96,7 @@ class Daemon:
                 node=a.node,
                 command_timeout_s=a.gripper_timeout_s,
             )
-        planner = make_planner(cfg.planning.planner, cfg)
+        planner = make_planner(cfg.planning.planner, cfg.place_config)
         cache = PairCache(model, cfg.ranking.seed, cfg.ranking.cache_pairs)
         self.pipeline = PlacePipeline(cfg, cache, planner, self.arm, self.gripper)
         for pair in cfg.ranking.preload:

@@ -53,7 +53,7 @@ class PlacePipeline:
         stability: StabilityConfig | None = None,
     ) -> None:
         self.config, self.cache, self.planner, self.arm, self.gripper = config, cache, planner, arm, gripper
-        self.stability = stability or StabilityConfig()
+        self.stability = stability or config.physics
         self._areas: dict[str, Shape] = {}
         self.limits = RequestLimits(
             objects=OBJECT_NAMES,

@@ -5,7 +5,8 @@ holds the object in) or ``placebot.motion.errors.PlanningError`` with the reason
 
 The Viper s850 planner (Pinocchio IK, collision checks, Ruckig) lives in ``placebot.motion``
 and registers itself with :func:`register_planner`; configuration names it by that name, or
-by ``"module:attribute"`` of any factory ``(config) -> Planner``. ``"none"`` is no planner.
+by ``"module:attribute"`` of any factory ``(config) -> Planner``, called with the ``[motion]``
+section (``DaemonConfig.place_config``: a ``PlaceConfig`` whose ``cell`` is ``[cell]``). ``"none"`` is no planner.
 """
 
 from __future__ import annotations

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import logging
 from typing import Any
@@ -51,4 +50,4 @@ def client_settings(config: DaemonConfig, connect: list[str] | None = None) -> Z
         eps = tuple(e.replace("/0.0.0.0:", "/127.0.0.1:").replace("/[::]:", "/[::1]:") for e in config.zenoh.listen)
     if not eps:
         raise ServiceError("the client has no endpoint to connect to: give --connect, client.connect or zenoh.listen")
-    return dataclasses.replace(config.zenoh, mode="peer", listen=(), connect=eps)
+    return config.zenoh.replace(mode="peer", listen=(), connect=eps)

@@ -7,40 +7,68 @@ the pen holder, the stemware holder) has ``T_base_area`` with z = 0; the ``flat`
 frame is its top surface 3 cm above its bottom, has z = 0.03. An area that would sink into the
 table is an error (:meth:`placebot.motion.collision.scene.CollisionScene.set_area_pose`).
 
-Default table: 1.2 m (x) by 1.6 m (y), 5 cm thick, from 0.25 m behind the base to 0.95 m in
-front of it, centred across it: the Viper's reach (0.85 m to the wrist centre) is over it.
+The cell's geometry is the ``[cell]`` section, defined once here and shared by the planner
+(its collision table), the simulated cell (its table and floor) and every module that needs
+the ready pose. Default table: 1.2 m (x) by 1.0 m (y), 5 cm thick (for collision checks), its
+top 0.75 m above the floor, from 0.3 m behind the base to 0.9 m in front of it, centred across
+it: the Viper's reach (0.85 m to the wrist centre) is over it.
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, fields
+from typing import Annotated
 
 import numpy as np
 
 from placebot.motion.errors import CollisionConfigError
-from placebot.validation import check_positive
+from placebot.validation.config_model import ConfigModel, Field, Float
+
+Length = Annotated[Float, Field(gt=0)]
+
+READY_JOINTS_DEG: tuple[float, ...] = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
+"""The ready pose [deg], the one definition (``[cell] ready_joints_deg`` by default): upper arm
+vertical, forearm horizontal and forward, the tool pointing straight down; ``tool0`` at
+(0.48, 0, 0.71) m."""
 
 
-@dataclass(frozen=True)
-class CellLayout:
-    """The table as a box [m] in the robot's base frame: top face at z = 0, ``size_x_m`` by
-    ``size_y_m``, ``thickness_m`` thick, its centre at (``center_x_m``, ``center_y_m``)."""
+class CellLayout(ConfigModel):
+    """The cell (``[cell]``): the table the robot stands on as a box [m] in the robot's base
+    frame, top face at z = 0, ``table_size_m`` (x, y) [m], ``table_thickness_m`` thick, its
+    centre at ``table_center_m`` (x, y) [m], its top ``table_height_m`` [m] above the floor;
+    and the arm's ready pose ``ready_joints_deg`` (6,) [deg]."""
 
-    size_x_m: float = 1.2
-    size_y_m: float = 1.6
-    thickness_m: float = 0.05
-    center_x_m: float = 0.35
-    center_y_m: float = 0.0
+    config_error = CollisionConfigError
 
-    def __post_init__(self) -> None:
-        check_positive(
-            self, "size_x_m", "size_y_m", "thickness_m", error=CollisionConfigError, what="a positive number of metres"
-        )
-        for name in ("center_x_m", "center_y_m"):
-            v = getattr(self, name)
-            if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-                raise CollisionConfigError(f"CellLayout.{name} must be a finite number of metres, got {v!r}")
+    table_size_m: tuple[Length, ...] = Field((1.2, 1.0), min_length=2, max_length=2)
+    table_center_m: tuple[Float, ...] = Field((0.3, 0.0), min_length=2, max_length=2)
+    table_height_m: Float = Field(0.75, gt=0)
+    table_thickness_m: Float = Field(0.05, gt=0)
+    ready_joints_deg: tuple[Float, ...] = Field(READY_JOINTS_DEG, min_length=6, max_length=6)
+
+    @property
+    def size_x_m(self) -> float:
+        return self.table_size_m[0]
+
+    @property
+    def size_y_m(self) -> float:
+        return self.table_size_m[1]
+
+    @property
+    def center_x_m(self) -> float:
+        return self.table_center_m[0]
+
+    @property
+    def center_y_m(self) -> float:
+        return self.table_center_m[1]
+
+    @property
+    def thickness_m(self) -> float:
+        return self.table_thickness_m
+
+    @property
+    def ready_q_rad(self) -> np.ndarray:
+        """The ready pose (6,) [rad]."""
+        return np.radians(self.ready_joints_deg)
 
     @property
     def T_base_table(self) -> np.ndarray:
@@ -53,6 +81,3 @@ class CellLayout:
     def half_extents_m(self) -> np.ndarray:
         """Half sizes (3,) [m] of the table box."""
         return np.array([self.size_x_m, self.size_y_m, self.thickness_m]) / 2.0
-
-    def to_json(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}

@@ -34,49 +34,34 @@ Defaults and why:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, fields
+
+from pydantic import model_validator
 
 from placebot.motion.errors import CollisionConfigError
-from placebot.validation import check_int, check_nonnegative, check_positive
+from placebot.validation.config_model import ConfigModel, Field, Float, Int
 
 MAX_PENETRATION_M = 0.001
 
 
-@dataclass(frozen=True)
-class CollisionConfig:
-    """Clearances [m] per kind of pair and the resolution of sampled path checks."""
+class CollisionConfig(ConfigModel):
+    """Clearances [m] per kind of pair and the resolution of sampled path checks (``[motion.collision]``)."""
 
-    clearance_m: float = 0.005
-    finger_clearance_m: float = 0.003
-    self_clearance_m: float = 0.005
-    contact_clearance_m: float = 0.0002
-    release_clearance_m: float = 0.001
-    max_check_step_m: float = 0.01
-    max_check_joint_step_rad: float = math.radians(1.0)
-    cylinder_sides: int = 16
+    config_error = CollisionConfigError
 
-    def __post_init__(self) -> None:
-        check_nonnegative(
-            self,
-            "clearance_m",
-            "finger_clearance_m",
-            "self_clearance_m",
-            "release_clearance_m",
-            error=CollisionConfigError,
-        )
-        check_positive(self, "max_check_step_m", "max_check_joint_step_rad", error=CollisionConfigError)
-        check_int(self, "cylinder_sides", 6, CollisionConfigError, 256)
-        c = self.contact_clearance_m
-        if (
-            isinstance(c, bool)
-            or not isinstance(c, (int, float))
-            or not math.isfinite(c)
-            or not -MAX_PENETRATION_M <= c <= self.clearance_m
-        ):
-            raise CollisionConfigError(
+    clearance_m: Float = Field(0.005, ge=0)
+    finger_clearance_m: Float = Field(0.003, ge=0)
+    self_clearance_m: Float = Field(0.005, ge=0)
+    contact_clearance_m: Float = 0.0002  # in [-MAX_PENETRATION_M, clearance_m]: checked below
+    release_clearance_m: Float = Field(0.001, ge=0)
+    max_check_step_m: Float = Field(0.01, gt=0)
+    max_check_joint_step_rad: Float = Field(math.radians(1.0), gt=0)
+    cylinder_sides: Int = Field(16, ge=6, le=256)
+
+    @model_validator(mode="after")
+    def _contact_within_clearance(self) -> CollisionConfig:
+        if not -MAX_PENETRATION_M <= self.contact_clearance_m <= self.clearance_m:
+            raise ValueError(
                 f"CollisionConfig.contact_clearance_m must be a number of metres in [-{MAX_PENETRATION_M}, "
-                f"clearance_m = {self.clearance_m}], got {c!r}"
+                f"clearance_m = {self.clearance_m}], got {self.contact_clearance_m!r}"
             )
-
-    def to_json(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        return self

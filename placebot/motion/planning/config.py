@@ -32,16 +32,16 @@ Defaults and why:
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass, field
+from typing import Annotated, Any
 
 import numpy as np
+from pydantic import field_validator, model_validator
 
 from placebot.motion.collision.cell import CellLayout
 from placebot.motion.collision.config import CollisionConfig
 from placebot.motion.errors import PlaceConfigError
 from placebot.motion.limits_config import MotionLimits
-from placebot.validation import check_int, check_positive
+from placebot.validation.config_model import ConfigModel, Field, Float, Int
 
 Direction = tuple[float, float, float]
 
@@ -50,6 +50,7 @@ DEFAULT_FALLBACKS: tuple[Direction, ...] = tuple(
     tuple(float(x) for x in np.array(d) / np.linalg.norm(d))  # type: ignore[misc]
     for d in ((1.0, 0.0, _SIDE_RISE), (-1.0, 0.0, _SIDE_RISE), (0.0, 1.0, _SIDE_RISE), (0.0, -1.0, _SIDE_RISE))
 )
+Vector3 = Annotated[tuple[Float, ...], Field(min_length=3, max_length=3)]
 
 
 def unit_direction(value: object, name: str) -> Direction:
@@ -67,78 +68,60 @@ def unit_direction(value: object, name: str) -> Direction:
     return tuple(float(x) for x in v / n)  # type: ignore[return-value]
 
 
-@dataclass(frozen=True)
-class PlaceConfig:
-    """How a place motion is planned (see the module's defaults); directions are in the area's
-    frame and are normalized."""
+def _unit(v: tuple[float, ...], name: str) -> Direction:
+    try:
+        return unit_direction(v, name)
+    except PlaceConfigError as exc:
+        raise ValueError(str(exc)) from None
 
-    insertion_direction: Direction = (0.0, 0.0, 1.0)
-    fallback_directions: tuple[Direction, ...] = DEFAULT_FALLBACKS
-    approach_m: float = 0.10
-    max_approach_m: float = 0.40
-    release_margins_m: tuple[float, ...] = (0.01, 0.02, 0.05)
-    release_dwell_s: float = 0.5
-    line_speed_scale: float = 0.5
-    line_step_m: float = 0.002
-    max_line_joint_step_rad: float = 0.1
-    max_ik_solutions: int = 8
-    max_grasps: int = 12
-    limits: MotionLimits = field(default_factory=MotionLimits)
-    collision: CollisionConfig = field(default_factory=CollisionConfig)
-    cell: CellLayout | None = field(default_factory=CellLayout)
 
-    def __post_init__(self) -> None:
-        object.__setattr__(
-            self, "insertion_direction", unit_direction(self.insertion_direction, "PlaceConfig.insertion_direction")
-        )
-        try:
-            fallbacks = tuple(self.fallback_directions)
-        except TypeError:
-            raise PlaceConfigError(
-                f"PlaceConfig.fallback_directions must be a sequence of directions, got {self.fallback_directions!r}"
-            ) from None
-        object.__setattr__(
-            self,
-            "fallback_directions",
-            tuple(unit_direction(d, f"PlaceConfig.fallback_directions[{i}]") for i, d in enumerate(fallbacks)),
-        )
-        check_positive(
-            self,
-            "approach_m",
-            "max_approach_m",
-            "release_dwell_s",
-            "line_step_m",
-            "max_line_joint_step_rad",
-            error=PlaceConfigError,
-        )
-        try:
-            margins = tuple(float(m) for m in self.release_margins_m)
-        except (TypeError, ValueError):
-            raise PlaceConfigError(
-                f"PlaceConfig.release_margins_m must be numbers of metres >= 0, got {self.release_margins_m!r}"
-            ) from None
-        if not margins or not all(math.isfinite(m) and m >= 0 for m in margins):
-            raise PlaceConfigError(
-                f"PlaceConfig.release_margins_m must be one or more numbers of metres >= 0, got "
-                f"{self.release_margins_m!r}"
-            )
-        object.__setattr__(self, "release_margins_m", margins)
-        check_int(self, "max_ik_solutions", 1, PlaceConfigError)
-        check_int(self, "max_grasps", 1, PlaceConfigError)
+class PlaceConfig(ConfigModel):
+    """How a place motion is planned (the ``[motion]`` section; see the module's defaults);
+    directions are in the area's frame and are normalized. ``cell`` is the ``[cell]`` section
+    (the daemon passes it in; None: no table)."""
+
+    config_error = PlaceConfigError
+
+    insertion_direction: Vector3 = (0.0, 0.0, 1.0)
+    fallback_directions: tuple[Vector3, ...] = DEFAULT_FALLBACKS
+    approach_m: Float = Field(0.10, gt=0)
+    max_approach_m: Float = Field(0.40, gt=0)
+    release_margins_m: tuple[Annotated[Float, Field(ge=0)], ...] = Field((0.01, 0.02, 0.05), min_length=1)
+    release_dwell_s: Float = Field(0.5, gt=0)
+    line_speed_scale: Float = Field(0.5, gt=0, le=1)
+    line_step_m: Float = Field(0.002, gt=0)
+    max_line_joint_step_rad: Float = Field(0.1, gt=0)
+    max_ik_solutions: Int = Field(8, ge=1)
+    max_grasps: Int = Field(12, ge=1)
+    limits: MotionLimits = Field(default_factory=MotionLimits)
+    collision: CollisionConfig = Field(default_factory=CollisionConfig)
+    cell: CellLayout | None = Field(default_factory=CellLayout, exclude=True)
+
+    @field_validator("insertion_direction")
+    @classmethod
+    def _insertion_unit(cls, v: tuple[float, ...]) -> Direction:
+        return _unit(v, "PlaceConfig.insertion_direction")
+
+    @field_validator("fallback_directions")
+    @classmethod
+    def _fallbacks_unit(cls, v: tuple[tuple[float, ...], ...]) -> tuple[Direction, ...]:
+        return tuple(_unit(d, f"PlaceConfig.fallback_directions[{i}]") for i, d in enumerate(v))
+
+    @field_validator("limits", "collision", "cell", mode="before")
+    @classmethod
+    def _section(cls, v: Any, info: Any) -> Any:
+        want = {"limits": MotionLimits, "collision": CollisionConfig, "cell": CellLayout}[info.field_name]
+        if isinstance(v, want) or (v is None and info.field_name == "cell"):
+            return v
+        raise ValueError(f"PlaceConfig.{info.field_name} must be a {want.__name__}, got {type(v).__name__}")
+
+    @model_validator(mode="after")
+    def _approach(self) -> PlaceConfig:
         if self.max_approach_m < self.approach_m:
-            raise PlaceConfigError(
+            raise ValueError(
                 f"PlaceConfig.max_approach_m ({self.max_approach_m}) must be at least approach_m ({self.approach_m})"
             )
-        s = self.line_speed_scale
-        if isinstance(s, bool) or not isinstance(s, (int, float)) or not (0.0 < s <= 1.0) or math.isnan(s):
-            raise PlaceConfigError(f"PlaceConfig.line_speed_scale must be a number in (0, 1], got {s!r}")
-        for name, cls in (("limits", MotionLimits), ("collision", CollisionConfig)):
-            if not isinstance(getattr(self, name), cls):
-                raise PlaceConfigError(
-                    f"PlaceConfig.{name} must be a {cls.__name__}, got {type(getattr(self, name)).__name__}"
-                )
-        if self.cell is not None and not isinstance(self.cell, CellLayout):
-            raise PlaceConfigError(f"PlaceConfig.cell must be a CellLayout or None, got {type(self.cell).__name__}")
+        return self
 
     @property
     def directions(self) -> tuple[Direction, ...]:
@@ -171,26 +154,6 @@ class PlaceConfig:
         )
 
     def to_json(self) -> dict:
-        lim = self.limits
-        return {
-            "insertion_direction": list(self.insertion_direction),
-            "fallback_directions": [list(d) for d in self.fallback_directions],
-            "approach_m": self.approach_m,
-            "max_approach_m": self.max_approach_m,
-            "release_margins_m": list(self.release_margins_m),
-            "release_dwell_s": self.release_dwell_s,
-            "line_speed_scale": self.line_speed_scale,
-            "line_step_m": self.line_step_m,
-            "max_line_joint_step_rad": self.max_line_joint_step_rad,
-            "max_ik_solutions": self.max_ik_solutions,
-            "max_grasps": self.max_grasps,
-            "limits": {
-                "velocity_rad_s": list(lim.velocity_rad_s),
-                "acceleration_rad_s2": list(lim.acceleration_rad_s2),
-                "jerk_rad_s3": list(lim.jerk_rad_s3),
-                "speed_scale": lim.speed_scale,
-                "rate_hz": lim.rate_hz,
-            },
-            "collision": self.collision.to_json(),
-            "cell": None if self.cell is None else self.cell.to_json(),
-        }
+        out = self.model_dump(mode="json")
+        out["cell"] = None if self.cell is None else self.cell.to_json()
+        return out

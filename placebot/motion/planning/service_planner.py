@@ -12,8 +12,6 @@ several, it chooses (:mod:`placebot.motion.planning.grasp_choice`).
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from placebot.devices.trajectory import JointTrajectory
@@ -75,9 +73,10 @@ class ViperPlanner(Planner):
         )
 
 
-def make_viper_planner(config: Any = None) -> ViperPlanner:
-    """The factory the daemon calls with its configuration (not used: the defaults apply)."""
-    return ViperPlanner()
+def make_viper_planner(config: PlaceConfig | None = None) -> ViperPlanner:
+    """The factory the daemon calls with its ``[motion]`` section (its ``cell`` the ``[cell]``
+    section, ``DaemonConfig.place_config``); None: the defaults."""
+    return ViperPlanner(config=config)
 
 
 register_planner(PLANNER_NAME, make_viper_planner)
