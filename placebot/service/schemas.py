@@ -1,26 +1,38 @@
 """JSON Schemas (draft 2020-12) of the daemon's payloads, as printed in docs/protocol.md
-(a test checks the two agree, and that the daemon's replies validate)."""
+(a test checks the two agree, and that the daemon's replies validate). The place request's is
+generated from its model (:mod:`placebot.service.place_request`), the error reply's, the
+status's and the stop's from theirs (:mod:`placebot.service.messages`); the place reply's is
+still written here (issue 15: to be generated from a model too)."""
 
 from __future__ import annotations
 
 from typing import Any
 
 from placebot.devices.arm_protocol import POSE_SCHEMA
-from placebot.service.protocol import ANY_GRASP, ERROR_CODES, MAX_EXCLUDED, MAX_REQUEST_ID_CHARS
-
-OUTCOMES: tuple[str, ...] = ("ranked", "verified", "no_verified_placement", "planned", "placed")
-STATUS_STATES: tuple[str, ...] = ("starting", "idle", "working", "stopping")
-STAGES: tuple[str, ...] = ("rank", "verify", "plan", "execute")
-TIMING_KEYS: tuple[str, ...] = (
-    "queue_s",
-    "rank_s",
-    "verify_s",
-    "plan_s",
-    "execute_s",
-    "to_planning_s",
-    "to_first_trajectory_s",
-    "total_s",
+from placebot.service.messages import (
+    ERROR_REPLY_SCHEMA,
+    OUTCOMES,
+    STAGES,
+    STATUS_SCHEMA,
+    STATUS_STATES,
+    STOP_REQUEST_SCHEMA,
+    TIMING_KEYS,
+    TIMINGS_SCHEMA,
 )
+from placebot.service.place_request import PLACE_REQUEST_SCHEMA
+
+__all__ = [
+    "ERROR_REPLY_SCHEMA",
+    "OUTCOMES",
+    "PLACE_REPLY_SCHEMA",
+    "PLACE_REQUEST_SCHEMA",
+    "SERVICE_SCHEMAS",
+    "STAGES",
+    "STATUS_SCHEMA",
+    "STATUS_STATES",
+    "STOP_REQUEST_SCHEMA",
+    "TIMING_KEYS",
+]
 
 _NUM = {"type": "number"}
 _TIME = {"type": ["number", "null"], "minimum": 0}
@@ -41,62 +53,6 @@ _CANDIDATE_PROPS = {
     "score": _NUM,
     "T_area_object": POSE_SCHEMA,
     "verify": _VERIFY,
-}
-TIMINGS_SCHEMA: dict[str, Any] = {
-    "type": "object",
-    "additionalProperties": False,
-    "required": list(TIMING_KEYS),
-    "description": "seconds; null for a stage that did not run. to_planning_s and to_first_trajectory_s count "
-    "from the request's arrival",
-    "properties": {k: _TIME for k in TIMING_KEYS},
-}
-
-PLACE_REQUEST_SCHEMA: dict[str, Any] = {
-    "title": "place request",
-    "type": "object",
-    "additionalProperties": False,
-    "required": ["object", "area"],
-    "properties": {
-        "request_id": {
-            "type": "string",
-            "minLength": 1,
-            "maxLength": MAX_REQUEST_ID_CHARS,
-            "description": "echoed in the reply; the daemon makes one (auto-N) when absent",
-        },
-        "object": {"type": "string", "description": "an object name (placebot shapes list)"},
-        "area": {"type": "string", "description": "a configured area name ([areas.NAME])"},
-        "top_k": {
-            "type": "integer",
-            "minimum": 1,
-            "description": "how many to rank and verify (default ranking.default_top_k, at most ranking.max_top_k)",
-        },
-        "verify": {"type": "boolean", "description": "simulate the top_k in PyBullet (default verify.default)"},
-        "execute": {"type": "boolean", "description": "plan and carry out the placement (default false)"},
-        "plan": {
-            "type": "boolean",
-            "description": "plan the place motion (default: as execute); with execute false, "
-            "the reply has the plan and nothing moves",
-        },
-        "grasp": {
-            "type": "string",
-            "minLength": 1,
-            "description": f"the grasp the object is held in (default: its own, the first of placebot shapes "
-            f"grasps OBJECT), or {ANY_GRASP!r} to let the planner choose (plan true, execute "
-            f"false only)",
-        },
-        "T_base_area": {
-            **POSE_SCHEMA,
-            "description": "the area's pose in the base frame, overriding the configured one",
-        },
-        "exclude_candidates": {
-            "type": "array",
-            "items": {"type": "integer", "minimum": 0},
-            "maxItems": MAX_EXCLUDED,
-            "uniqueItems": True,
-            "description": "candidate indices (as in a reply's candidates) to leave out of the "
-            "ranking, e.g. placements already tried",
-        },
-    },
 }
 PLACE_REPLY_SCHEMA: dict[str, Any] = {
     "title": "place reply",
@@ -221,47 +177,6 @@ PLACE_REPLY_SCHEMA: dict[str, Any] = {
         "timings_s": TIMINGS_SCHEMA,
     },
 }
-ERROR_REPLY_SCHEMA: dict[str, Any] = {
-    "title": "error reply",
-    "type": "object",
-    "additionalProperties": False,
-    "required": ["request_id", "error"],
-    "properties": {
-        "request_id": {"type": ["string", "null"], "description": "null when the request could not be parsed"},
-        "error": {
-            "type": "object",
-            "additionalProperties": False,
-            "required": ["code", "message"],
-            "properties": {"code": {"enum": list(ERROR_CODES)}, "message": {"type": "string"}},
-        },
-        "timings_s": TIMINGS_SCHEMA,
-    },
-}
-STATUS_SCHEMA: dict[str, Any] = {
-    "title": "daemon status",
-    "type": "object",
-    "additionalProperties": False,
-    "required": ["stamp_s", "state", "stage", "in_flight", "queue_length", "queue_size", "served", "arm", "uptime_s"],
-    "properties": {
-        "stamp_s": {**_NUM, "description": "UNIX time [s]"},
-        "state": {"enum": list(STATUS_STATES)},
-        "stage": {"enum": [*STAGES, None], "description": "the stage of the request in flight"},
-        "in_flight": {"type": ["string", "null"], "description": "its request_id"},
-        "queue_length": {"type": "integer", "minimum": 0},
-        "queue_size": {"type": "integer", "minimum": 1},
-        "served": {"type": "integer", "minimum": 0, "description": "replies sent since start"},
-        "arm": {"enum": ["none", "alive", "lost"]},
-        "uptime_s": {"type": "number", "minimum": 0},
-    },
-}
-STOP_REQUEST_SCHEMA: dict[str, Any] = {
-    "title": "stop",
-    "type": "object",
-    "additionalProperties": False,
-    "properties": {"reason": {"type": "string"}},
-    "description": "any put on the stop key stops, whatever its payload; this is the documented form",
-}
-
 SERVICE_SCHEMAS: dict[str, dict[str, Any]] = {
     "place_request": PLACE_REQUEST_SCHEMA,
     "place_reply": PLACE_REPLY_SCHEMA,
