@@ -13,7 +13,6 @@ bench/results/settling.json (unless ``--no-save``) and prints a table.
 from __future__ import annotations
 
 import argparse
-import dataclasses
 import os
 import platform
 import time
@@ -40,7 +39,7 @@ def main() -> int:
     args = ap.parse_args()
     model = load_model(SHIPPED_MODEL)
     cfg = StabilityConfig()
-    long_cfg = dataclasses.replace(cfg, max_time_s=args.long_s, perturb=False)
+    long_cfg = cfg.replace(max_time_s=args.long_s, perturb=False)
     rows, total_valid, total_unsettled = [], 0, 0
     for pair in STUDY_PAIRS:
         obj, area = get_shape(pair.object, "object"), get_shape(pair.area, "area")

@@ -1,7 +1,6 @@
 """The daemon's parts in one process: the TOML configuration, the ranking library and its
 cache, the queue and worker over the real pipeline, planners, and ``placebot serve`` errors."""
 
-import dataclasses
 import itertools
 import threading
 import time
@@ -285,13 +284,13 @@ def test_execute_needs_an_arm_and_a_planner(pipeline):
     with pytest.raises(RequestError, match='no arm is configured \\(arm.driver = "none"\\)') as e:
         pipeline.admit(req)
     assert e.value.code == "no_arm" and e.value.request_id == "e"
-    pipeline.admit(dataclasses.replace(req, execute=False, plan=False))  # ranking and verification need neither
+    pipeline.admit(req.model_copy(update={"execute": False, "plan": False}))  # ranking and verification need neither
     with pytest.raises(
         RequestError,
         match=r"^plan was asked but no motion planner is configured \(planning.planner = "
         r'"none"\)$',
     ) as e:
-        pipeline.admit(dataclasses.replace(req, execute=False))  # plan only: a planner, no arm
+        pipeline.admit(req.model_copy(update={"execute": False}))  # plan only: a planner, no arm
     assert e.value.code == "planning_unavailable"
 
 
@@ -451,3 +450,32 @@ def test_only_verified_placements_are_eligible_best_first():
     ]
     assert eligible(ranked, checks) == [2, 3]  # the top-scored one is stable but not preferred
     assert eligible(ranked, None) == [0, 1, 2, 3]  # without verification, all in rank order
+
+
+def test_request_context_times_a_stage_only_when_it_ends():
+    """A stage's time is added when it ends; a failed stage leaves it None (as the replies had
+    it before the stages shared a context), unless asked (the batch planner's plan time)."""
+    from placebot.service.pipeline import RequestContext
+
+    seen: list[str | None] = []
+    ctx = RequestContext(
+        req=None,  # type: ignore[arg-type]
+        t_received=0.0,
+        timings={"rank_s": None, "plan_s": None},
+        abort=lambda: None,
+        on_stage=seen.append,
+        checkpoint=lambda: None,
+        obj=None,  # type: ignore[arg-type]
+        area=None,  # type: ignore[arg-type]
+        area_key="",
+        T_base_area=np.eye(4),
+        lazy=False,
+    )
+    with ctx.stage("rank", "rank_s"):
+        pass
+    with pytest.raises(RequestError), ctx.stage("plan", "plan_s"):
+        raise RequestError("planning_failed", "no")
+    assert seen == ["rank", "plan"] and ctx.timings["rank_s"] >= 0 and ctx.timings["plan_s"] is None
+    with pytest.raises(RequestError), ctx.stage("plan", "plan_s", even_on_error=True):
+        raise RequestError("planning_failed", "no")
+    assert ctx.timings["plan_s"] >= 0

@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -21,11 +23,11 @@ from placebot.devices.arm import Arm
 from placebot.devices.errors import ArmLostError
 from placebot.devices.gripper import Gripper
 from placebot.physics.config import StabilityConfig
-from placebot.ranking import RankedPlacement, Verification
+from placebot.ranking import RankedPlacement, ScoredCandidates, Verification
 from placebot.service.config import DaemonConfig
 from placebot.service.errors import RequestError
 from placebot.service.pair_cache import PairCache
-from placebot.service.planner import Planner
+from placebot.service.planner import PlaceMotion, Planner
 from placebot.service.protocol import ANY_GRASP, PlaceRequest, RequestLimits
 from placebot.service.schemas import TIMING_KEYS
 from placebot.service.stages.execute import execute_stage
@@ -38,6 +40,53 @@ from placebot.shapes.registry import OBJECT_NAMES, get_shape
 log = logging.getLogger(__name__)
 
 ABORT_MESSAGES = {"stopped": "a stop arrived", "shutting_down": "the daemon is shutting down"}
+
+
+@dataclass(eq=False)
+class RequestContext:
+    """What the stages of one request share: the request, its clock and timings, the abort
+    poll, the scene, and what each stage leaves for the next (the ranking, the checks, the
+    chosen placement and its motion, the replies' parts)."""
+
+    req: PlaceRequest
+    t_received: float
+    timings: dict[str, float | None]
+    abort: Callable[[], str | None]
+    on_stage: Callable[[str | None], None]
+    checkpoint: Callable[[], None]
+    obj: Shape
+    area: Shape
+    area_key: str
+    T_base_area: np.ndarray
+    lazy: bool
+    """Verify batch by batch while planning (a request that plans, with ``verify.batch`` > 0)."""
+    scored: ScoredCandidates | None = None
+    ranked: list[RankedPlacement] = field(default_factory=list)
+    pair_cached: bool = False
+    checks: list[Verification | None] | None = None
+    verified_from_cache: int = 0
+    order: list[int] = field(default_factory=list)
+    chosen_i: int | None = None
+    grasps: tuple[Grasp, ...] = ()
+    q: np.ndarray | None = None
+    motion: PlaceMotion | None = None
+    attempts: int = 0
+    plan_reply: dict[str, Any] | None = None
+    execution: dict[str, Any] | None = None
+
+    @contextmanager
+    def stage(self, name: str, timing: str, even_on_error: bool = False) -> Iterator[None]:
+        """Report stage ``name`` and add its wall time to ``timings[timing]`` [s] when it ends
+        (``even_on_error``: also when it raises)."""
+        self.on_stage(name)
+        t = time.perf_counter()
+        try:
+            yield
+        except BaseException:
+            if even_on_error:
+                self.timings[timing] = (self.timings[timing] or 0.0) + time.perf_counter() - t
+            raise
+        self.timings[timing] = (self.timings[timing] or 0.0) + time.perf_counter() - t
 
 
 class PlacePipeline:
@@ -177,76 +226,14 @@ class PlacePipeline:
         finally:
             on_stage(None)
 
-    def _verify_and_plan(
-        self,
-        obj,
-        area,
-        area_key,
-        T_base_area,
-        ranked,
-        q,
-        grasps: tuple[Grasp, ...],
-        pair: str,
-        top_k: int,
-        t_received: float,
-        timings: dict[str, float | None],
-        on_stage: Callable[[str | None], None],
-        checkpoint: Callable[[], None],
-        cached: list[int],
-    ):
-        """Verify ``verify.batch`` placements at a time in rank order and plan the verified ones
-        of each batch, until one plans: (checks, chosen index, motion, plan attempts)."""
-        batch, max_attempts = self.config.verify.batch, self.config.planning.max_attempts
-        checks: list[Verification | None] = [None] * len(ranked)
-        timings["verify_s"], timings["plan_s"] = 0.0, 0.0
-        attempts, reasons, any_valid = 0, [], False
-        for s in range(0, len(ranked), batch):
-            on_stage("verify")
-            t = time.perf_counter()
-            checks[s : s + batch], n = self.verify(obj, area, area_key, ranked[s : s + batch])
-            cached[0] += n
-            timings["verify_s"] += time.perf_counter() - t
-            checkpoint()
-            valid = [i for i in range(s, min(s + batch, len(ranked))) if checks[i].valid]  # type: ignore[union-attr]
-            any_valid |= bool(valid)
-            if not valid:
-                continue
-            if timings["to_planning_s"] is None:
-                timings["to_planning_s"] = time.perf_counter() - t_received
-            on_stage("plan")
-            t = time.perf_counter()
-            try:
-                i, motion, n = plan_stage(
-                    self.planner, q, obj, area, T_base_area, ranked, valid, max_attempts - attempts, grasps, checkpoint
-                )
-                timings["plan_s"] += time.perf_counter() - t
-                return checks, i, motion, attempts + n
-            except RequestError as exc:
-                timings["plan_s"] += time.perf_counter() - t
-                if exc.code != "planning_failed":
-                    raise
-                attempts += min(len(valid), max_attempts - attempts)
-                reasons.append(exc.message.split(" tried): ", 1)[-1])
-            if attempts >= max_attempts:
-                break
-        if not any_valid:
-            raise RequestError(
-                "no_placement",
-                f"none of the top {top_k} placements of {pair} is stable and preferred "
-                f"in simulation; ask for a larger top_k (at most {self.limits.max_top_k})",
-            )
-        raise RequestError(
-            "planning_failed", f"no placement could be planned ({attempts} tried): " + "; ".join(reasons)
-        )
-
-    def _run(
+    def _context(
         self,
         req: PlaceRequest,
         t_received: float,
         abort: Callable[[], str | None],
         on_stage: Callable[[str | None], None],
         timings: dict[str, float | None],
-    ) -> dict[str, Any]:
+    ) -> RequestContext:
         def checkpoint() -> None:
             why = abort()
             if why is not None:
@@ -257,106 +244,167 @@ class PlacePipeline:
         obj = get_shape(req.object, "object")
         area, area_key = self.area_shape(req.area)
         T_base_area = req.T_base_area if req.T_base_area is not None else self.config.area(req.area).T_base_area
-
-        on_stage("rank")
-        t = time.perf_counter()
-        scored, ranked, pair_cached = rank_stage(self.cache, obj, area, area_key, req.top_k, req.exclude_candidates)
-        timings["rank_s"] = time.perf_counter() - t
-        checkpoint()
-
-        checks: list[Verification | None] | None = None
-        cached = [0]  # verifications taken from the cache
         lazy = req.plan and req.verify and self.config.verify.batch > 0
-        if req.verify and not lazy:
-            on_stage("verify")
-            t = time.perf_counter()
-            got, cached[0] = self.verify(obj, area, area_key, ranked)
-            checks = list(got)
-            timings["verify_s"] = time.perf_counter() - t
-            checkpoint()
-        order = eligible(ranked, checks) if not lazy else []
-        if not lazy:
-            timings["to_planning_s"] = time.perf_counter() - t_received
+        return RequestContext(
+            req, t_received, timings, abort, on_stage, checkpoint, obj, area, area_key, T_base_area, lazy
+        )
 
-        chosen_i: int | None = order[0] if order else None
-        execution = plan_reply = None
-        if req.plan:
-            if not lazy and not order:
-                raise RequestError(
-                    "no_placement",
-                    f"none of the top {req.top_k} placements of {scored.pair} is stable "
-                    f"and preferred in simulation; ask for a larger top_k (at most "
-                    f"{self.limits.max_top_k})",
-                )
-            assert self.planner is not None
-            grasps = self.grasps(obj, req)
-            q, q_from = self.start_joints(req)
-            if lazy:
-                checks, chosen_i, motion, attempts = self._verify_and_plan(
-                    obj,
-                    area,
-                    area_key,
-                    T_base_area,
-                    ranked,
-                    q,
-                    grasps,
-                    scored.pair,
-                    req.top_k,
-                    t_received,
-                    timings,
-                    on_stage,
-                    checkpoint,
-                    cached,
-                )
-            else:
-                on_stage("plan")
-                t = time.perf_counter()
-                chosen_i, motion, attempts = plan_stage(
-                    self.planner,
-                    q,
-                    obj,
-                    area,
-                    T_base_area,
-                    ranked,
-                    order,
-                    self.config.planning.max_attempts,
-                    grasps,
-                    checkpoint,
-                )
-                timings["plan_s"] = time.perf_counter() - t
-            plan_reply = {
-                "grasp": motion.grasp,
-                "plan_attempts": attempts,
-                "q_start_from": q_from,
-                "q_start_rad": np.asarray(q, dtype=float).tolist(),
-                "summary": motion.summary,
-            }
-            checkpoint()
-        if req.execute:
-            assert self.arm is not None
-            on_stage("execute")
-            t = time.perf_counter()
+    def _run(
+        self,
+        req: PlaceRequest,
+        t_received: float,
+        abort: Callable[[], str | None],
+        on_stage: Callable[[str | None], None],
+        timings: dict[str, float | None],
+    ) -> dict[str, Any]:
+        ctx = self._context(req, t_received, abort, on_stage, timings)
+        for stage in (self._rank, self._verify, self._plan, self._execute):
+            stage(ctx)
+        return self._reply(ctx)
 
-            def sent() -> None:
-                timings["to_first_trajectory_s"] = time.perf_counter() - t_received
+    def _rank(self, ctx: RequestContext) -> None:
+        """The top_k of the pair's scored candidates (the excluded ones left out)."""
+        req = ctx.req
+        with ctx.stage("rank", "rank_s"):
+            ctx.scored, ctx.ranked, ctx.pair_cached = rank_stage(
+                self.cache, ctx.obj, ctx.area, ctx.area_key, req.top_k, req.exclude_candidates
+            )
+        ctx.checkpoint()
 
+    def _verify(self, ctx: RequestContext) -> None:
+        """All top_k verified at once, unless the request plans batch by batch (``lazy``: the
+        plan stage verifies as it goes)."""
+        if ctx.lazy:
+            return
+        if ctx.req.verify:
+            with ctx.stage("verify", "verify_s"):
+                got, ctx.verified_from_cache = self.verify(ctx.obj, ctx.area, ctx.area_key, ctx.ranked)
+                ctx.checks = list(got)
+            ctx.checkpoint()
+        ctx.order = eligible(ctx.ranked, ctx.checks)
+        ctx.chosen_i = ctx.order[0] if ctx.order else None
+        ctx.timings["to_planning_s"] = time.perf_counter() - ctx.t_received
+
+    def _plan(self, ctx: RequestContext) -> None:
+        """The place motion of the best verified placement that plans."""
+        req = ctx.req
+        if not req.plan:
+            return
+        if not ctx.lazy and not ctx.order:
+            raise self._no_placement(ctx)
+        assert self.planner is not None
+        ctx.grasps = self.grasps(ctx.obj, req)
+        ctx.q, q_from = self.start_joints(req)
+        if ctx.lazy:
+            self._verify_and_plan(ctx)
+        else:
+            with ctx.stage("plan", "plan_s"):
+                ctx.chosen_i, ctx.motion, ctx.attempts = self._plan_among(
+                    ctx, ctx.order, self.config.planning.max_attempts
+                )
+        assert ctx.motion is not None
+        ctx.plan_reply = {
+            "grasp": ctx.motion.grasp,
+            "plan_attempts": ctx.attempts,
+            "q_start_from": q_from,
+            "q_start_rad": np.asarray(ctx.q, dtype=float).tolist(),
+            "summary": ctx.motion.summary,
+        }
+        ctx.checkpoint()
+
+    def _plan_among(self, ctx: RequestContext, order: list[int], max_attempts: int) -> tuple[int, PlaceMotion, int]:
+        return plan_stage(
+            self.planner,
+            ctx.q,
+            ctx.obj,
+            ctx.area,
+            ctx.T_base_area,
+            ctx.ranked,
+            order,
+            max_attempts,
+            ctx.grasps,
+            ctx.checkpoint,
+        )
+
+    def _verify_and_plan(self, ctx: RequestContext) -> None:
+        """Verify ``verify.batch`` placements at a time in rank order and plan the verified ones
+        of each batch, until one plans."""
+        batch, max_attempts = self.config.verify.batch, self.config.planning.max_attempts
+        ranked, timings = ctx.ranked, ctx.timings
+        checks: list[Verification | None] = [None] * len(ranked)
+        ctx.checks = checks
+        timings["verify_s"], timings["plan_s"] = 0.0, 0.0
+        reasons: list[str] = []
+        any_valid = False
+        for s in range(0, len(ranked), batch):
+            with ctx.stage("verify", "verify_s"):
+                checks[s : s + batch], n = self.verify(ctx.obj, ctx.area, ctx.area_key, ranked[s : s + batch])
+                ctx.verified_from_cache += n
+            ctx.checkpoint()
+            valid = [i for i in range(s, min(s + batch, len(ranked))) if checks[i].valid]  # type: ignore[union-attr]
+            any_valid |= bool(valid)
+            if not valid:
+                continue
+            if timings["to_planning_s"] is None:
+                timings["to_planning_s"] = time.perf_counter() - ctx.t_received
             try:
-                steps = execute_stage(self.arm, self.gripper, motion, lambda: abort() is not None, sent)
+                with ctx.stage("plan", "plan_s", even_on_error=True):
+                    i, motion, n = self._plan_among(ctx, valid, max_attempts - ctx.attempts)
+                ctx.chosen_i, ctx.motion, ctx.attempts = i, motion, ctx.attempts + n
+                return
             except RequestError as exc:
-                why = abort()
+                if exc.code != "planning_failed":
+                    raise
+                ctx.attempts += min(len(valid), max_attempts - ctx.attempts)
+                reasons.append(exc.message.split(" tried): ", 1)[-1])
+            if ctx.attempts >= max_attempts:
+                break
+        if not any_valid:
+            raise self._no_placement(ctx)
+        raise RequestError(
+            "planning_failed", f"no placement could be planned ({ctx.attempts} tried): " + "; ".join(reasons)
+        )
+
+    def _no_placement(self, ctx: RequestContext) -> RequestError:
+        assert ctx.scored is not None
+        return RequestError(
+            "no_placement",
+            f"none of the top {ctx.req.top_k} placements of {ctx.scored.pair} is stable and preferred "
+            f"in simulation; ask for a larger top_k (at most {self.limits.max_top_k})",
+        )
+
+    def _execute(self, ctx: RequestContext) -> None:
+        """Carry out the motion on the arm and the gripper."""
+        if not ctx.req.execute:
+            return
+        assert self.arm is not None and ctx.motion is not None
+        timings, t_received = ctx.timings, ctx.t_received
+
+        def sent() -> None:
+            timings["to_first_trajectory_s"] = time.perf_counter() - t_received
+
+        with ctx.stage("execute", "execute_s"):
+            try:
+                steps = execute_stage(self.arm, self.gripper, ctx.motion, lambda: ctx.abort() is not None, sent)
+            except RequestError as exc:
+                why = ctx.abort()
                 if exc.code == "stopped" and why is not None and why != "stopped":
                     raise RequestError(why, f"{exc.message} ({ABORT_MESSAGES.get(why, why)})") from exc
                 raise
-            timings["execute_s"] = time.perf_counter() - t
-            execution = {"plan_attempts": attempts, "grasp": motion.grasp, "steps": steps}
+        ctx.execution = {"plan_attempts": ctx.attempts, "grasp": ctx.motion.grasp, "steps": steps}
 
+    def _reply(self, ctx: RequestContext) -> dict[str, Any]:
+        """The reply: every ranked candidate with its verification, the chosen one, the outcome."""
+        req, ranked, checks, scored = ctx.req, ctx.ranked, ctx.checks, ctx.scored
+        assert scored is not None
         rows = []
         for i, r in enumerate(ranked):
             v = checks[i] if checks is not None else None
             rows.append(r.to_json() | {"verify": v.to_json() if v is not None else None})
         chosen = None
-        if chosen_i is not None:
-            chosen = rows[chosen_i] | {"T_base_object": (T_base_area @ ranked[chosen_i].T_area_object).tolist()}
+        if ctx.chosen_i is not None:
+            T_base_object = ctx.T_base_area @ ranked[ctx.chosen_i].T_area_object
+            chosen = rows[ctx.chosen_i] | {"T_base_object": T_base_object.tolist()}
         if req.execute:
             outcome = "placed"
         elif req.plan:
@@ -365,23 +413,23 @@ class PlacePipeline:
             outcome = "ranked"
         else:
             outcome = "verified" if chosen is not None else "no_verified_placement"
-        timings["total_s"] = time.perf_counter() - t_received
+        ctx.timings["total_s"] = time.perf_counter() - ctx.t_received
         return {
             "request_id": req.request_id,
             "object": req.object,
             "area": req.area,
-            "T_base_area": np.asarray(T_base_area).tolist(),
+            "T_base_area": np.asarray(ctx.T_base_area).tolist(),
             "ranking": {
                 "method": scored.method,
                 "scored_by": scored.scored_by,
                 "num_candidates": len(scored),
-                "cached": pair_cached,
-                "verified_from_cache": cached[0],
+                "cached": ctx.pair_cached,
+                "verified_from_cache": ctx.verified_from_cache,
             },
             "candidates": rows,
             "chosen": chosen,
             "outcome": outcome,
-            "plan": plan_reply,
-            "execution": execution,
-            "timings_s": timings,
+            "plan": ctx.plan_reply,
+            "execution": ctx.execution,
+            "timings_s": ctx.timings,
         }
