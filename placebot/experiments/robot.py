@@ -56,14 +56,6 @@ from typing import Any
 
 from pydantic import field_validator
 
-from placebot.cli.cell_processes import (
-    PlacebotProcess,
-    ask_place,
-    free_port,
-    ground_truth,
-    place_handing_over,
-    wait_token,
-)
 from placebot.dataset.pairs import STUDY_PAIRS, Pair, parse_pairs
 from placebot.errors import choices
 from placebot.experiments.errors import ExperimentError
@@ -80,6 +72,8 @@ from placebot.experiments.perturbation import Perturbation, PerturbationBounds, 
 from placebot.experiments.report import table_markdown
 from placebot.io.atomic import check_writable_dir, write_json_atomic, write_text_atomic
 from placebot.motion.collision.cell import READY_JOINTS_DEG
+from placebot.system.cell_client import ask_place, ground_truth, place_handing_over
+from placebot.system.process import PlacebotProcess, free_port, wait_token
 from placebot.validation.config_model import ConfigModel, Field, Float, Int, Str
 
 log = logging.getLogger(__name__)

@@ -25,9 +25,8 @@ import numpy as np
 import pinocchio as pin
 
 from placebot.errors import choices
-from placebot.motion.collision.cell import READY_JOINTS_DEG
 from placebot.motion.errors import JointError, JointLimitsError, RobotModelError
-from placebot.motion.limits import VIPER_S850_JOINT_NAMES, JointLimits
+from placebot.motion.limits import READY_JOINTS_DEG, VIPER_S850_JOINT_NAMES, JointLimits
 
 log = logging.getLogger(__name__)
 
@@ -40,7 +39,7 @@ FINGER_JOINTS: tuple[str, ...] = ("finger_left_joint", "finger_right_joint")
 MAX_GRIPPER_OPENING_M = 0.05
 
 VIPER_S850_READY_Q = np.radians(READY_JOINTS_DEG)
-"""The ready pose [rad] (:data:`placebot.motion.collision.cell.READY_JOINTS_DEG`)."""
+"""The ready pose [rad] (:data:`placebot.motion.limits.READY_JOINTS_DEG`)."""
 VIPER_S850_READY_Q.setflags(write=False)
 
 _REFERENCES = {

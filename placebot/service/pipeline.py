@@ -25,7 +25,7 @@ from placebot.devices.gripper import Gripper
 from placebot.physics.config import StabilityConfig
 from placebot.ranking import RankedPlacement, ScoredCandidates, Verification
 from placebot.service.config import DaemonConfig
-from placebot.service.errors import RequestError
+from placebot.service.errors import PlanningFailedError, RequestError
 from placebot.service.pair_cache import PairCache
 from placebot.service.planner import PlaceMotion, Planner
 from placebot.service.protocol import ANY_GRASP, PlaceRequest, RequestLimits
@@ -352,11 +352,9 @@ class PlacePipeline:
                     i, motion, n = self._plan_among(ctx, valid, max_attempts - ctx.attempts)
                 ctx.chosen_i, ctx.motion, ctx.attempts = i, motion, ctx.attempts + n
                 return
-            except RequestError as exc:
-                if exc.code != "planning_failed":
-                    raise
+            except PlanningFailedError as exc:
                 ctx.attempts += min(len(valid), max_attempts - ctx.attempts)
-                reasons.append(exc.message.split(" tried): ", 1)[-1])
+                reasons.append("; ".join(exc.reasons))
             if ctx.attempts >= max_attempts:
                 break
         if not any_valid:

@@ -29,8 +29,8 @@ from typing import Any
 from pydantic import ValidationError
 
 from placebot.errors import choices
+from placebot.io.json_payload import PayloadError, loads
 from placebot.service.errors import RequestError
-from placebot.service.json_payload import PayloadError, loads
 from placebot.service.place_request import (
     ANY_GRASP,
     MAX_EXCLUDED,
@@ -103,7 +103,7 @@ def _has_non_finite(v: object) -> bool:
 def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRequest:
     """Validate a place request's payload; raise :class:`RequestError` with its code.
 
-    Two steps: the strict JSON decode (:mod:`placebot.service.json_payload`: UTF-8, no
+    Two steps: the strict JSON decode (:mod:`placebot.io.json_payload`: UTF-8, no
     duplicate keys; NaN and infinities are read so that they can be reported per field), then
     the :class:`PlaceRequest` model, whose errors carry the protocol's codes."""
     data = b"" if payload is None else bytes(payload)

@@ -21,14 +21,10 @@ from typing import Annotated
 import numpy as np
 
 from placebot.motion.errors import CollisionConfigError
+from placebot.motion.limits import READY_JOINTS_DEG
 from placebot.validation.config_model import ConfigModel, Field, Float
 
 Length = Annotated[Float, Field(gt=0)]
-
-READY_JOINTS_DEG: tuple[float, ...] = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
-"""The ready pose [deg], the one definition (``[cell] ready_joints_deg`` by default): upper arm
-vertical, forearm horizontal and forward, the tool pointing straight down; ``tool0`` at
-(0.48, 0, 0.71) m."""
 
 
 class CellLayout(ConfigModel):
