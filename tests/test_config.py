@@ -16,7 +16,7 @@ from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
 from placebot.motion.robot_model import VIPER_S850_READY_Q
 from placebot.service.config import SECTIONS, DaemonConfig, config_from_dict
 from placebot.service.errors import ServiceConfigError
-from placebot.service.planner import make_planner
+from placebot.service.planner_registry import make_planner
 from sim_backend.config import SimConfig, load_sim_setup, setup_from_dict
 
 SHIPPED = Path(__file__).resolve().parents[1] / "config" / "placebot.toml"

@@ -36,7 +36,8 @@ def _num(v: object) -> str:
 
 
 def _range(metadata: list[Any]) -> str:
-    lo = hi = None
+    lo: Any = None
+    hi: Any = None
     lo_open = hi_open = False
     for m in metadata:
         if isinstance(m, at.Ge):
@@ -76,9 +77,9 @@ def _describe_type(tp: Any, metadata: list[Any]) -> str:
     if origin is Literal:
         return f"one of {choices(typing.get_args(tp))}"
     if origin in (typing.Union, types.UnionType):
-        args = [a for a in typing.get_args(tp) if a is not type(None)]
-        text = " or ".join(_describe_type(a, metadata) for a in args)
-        return text + (" or null" if len(args) < len(typing.get_args(tp)) else "")
+        members = [a for a in typing.get_args(tp) if a is not type(None)]
+        text = " or ".join(_describe_type(a, metadata) for a in members)
+        return text + (" or null" if len(members) < len(typing.get_args(tp)) else "")
     if origin is tuple:
         args = typing.get_args(tp)
         lo, hi = _lengths(metadata)
