@@ -5,7 +5,8 @@ holds the object in) or ``placebot.motion.errors.PlanningError`` with the reason
 
 The Viper s850 planner (Pinocchio IK, collision checks, Ruckig in ``placebot.motion``) is
 :mod:`placebot.service.viper_planner`; configuration names a planner as registered in
-:mod:`placebot.service.planner_registry`.
+:mod:`placebot.service.planner_registry`. A factory is called with the ``[motion]`` section
+(``DaemonConfig.place_config``: a ``PlaceConfig`` whose ``cell`` is ``[cell]``).
 """
 
 from __future__ import annotations
