@@ -28,6 +28,11 @@ _FIELDS: tuple[str, ...] = ("lower_rad", "upper_rad", "velocity_rad_s")
 LIMIT_TOLERANCE_RAD = 1e-9
 """A joint value this far [rad] outside a position limit still counts as within it (rounding)."""
 
+READY_JOINTS_DEG: tuple[float, ...] = (0.0, -90.0, 180.0, 0.0, 90.0, 0.0)
+"""The ready pose [deg], the one definition (``[cell] ready_joints_deg`` by default): upper arm
+vertical, forearm horizontal and forward, the tool pointing straight down; ``tool0`` at
+(0.48, 0, 0.71) m."""
+
 
 def _numbers(obj: object, name: str, n: int) -> tuple[float, ...]:
     v = getattr(obj, name)

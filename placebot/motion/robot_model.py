@@ -26,7 +26,7 @@ import pinocchio as pin
 
 from placebot.errors import choices
 from placebot.motion.errors import JointError, JointLimitsError, RobotModelError
-from placebot.motion.limits import VIPER_S850_JOINT_NAMES, JointLimits
+from placebot.motion.limits import READY_JOINTS_DEG, VIPER_S850_JOINT_NAMES, JointLimits
 
 log = logging.getLogger(__name__)
 
@@ -38,9 +38,8 @@ ARM_ONLY_URDF = "viper_s850.urdf"
 FINGER_JOINTS: tuple[str, ...] = ("finger_left_joint", "finger_right_joint")
 MAX_GRIPPER_OPENING_M = 0.05
 
-VIPER_S850_READY_Q = np.radians([0.0, -90.0, 180.0, 0.0, 90.0, 0.0])
-"""A ready configuration [rad]: upper arm vertical, forearm horizontal and forward, the tool
-pointing straight down; ``tool0`` at (0.48, 0, 0.71) m."""
+VIPER_S850_READY_Q = np.radians(READY_JOINTS_DEG)
+"""The ready pose [rad] (:data:`placebot.motion.limits.READY_JOINTS_DEG`)."""
 VIPER_S850_READY_Q.setflags(write=False)
 
 _REFERENCES = {
