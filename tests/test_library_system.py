@@ -48,8 +48,7 @@ def test_a_library_object_is_planned_handed_over_and_placed(library_dir, tmp_pat
         tmp_path / "placebot.toml",
         port,
         prefix,
-        '[arm]\ndriver = "zenoh"\n[ranking]\ndefault_top_k = 10\n'
-        "[planning]\nmax_attempts = 10\n",
+        '[arm]\ndriver = "zenoh"\n[ranking]\ndefault_top_k = 10\n[planning]\nmax_attempts = 10\n',
     )
     d = DaemonProcess(tmp_path, cfg)
     d.wait_for("READY=1", timeout_s=300)
