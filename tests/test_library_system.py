@@ -12,7 +12,7 @@ import pytest
 from service_harness import DaemonProcess, free_port, session, toml_config
 from test_library import FAST, handled_box
 
-from placebot.cli.cell_processes import ask_place, ground_truth, place_handing_over
+from placebot.system.cell_client import ask_place, ground_truth, place_handing_over
 from placebot.cli.main import main
 from placebot.library.config import LibraryConfig
 from placebot.library.entry import AddRequest
