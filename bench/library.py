@@ -98,11 +98,11 @@ def bench_rank(repeats: int, env: dict) -> dict:
 
 
 def bench_daemon(repeats: int, tmp: Path, env: dict) -> dict:
+    from placebot.service.config import ZenohSettings
+    from placebot.service.zenoh_session import open_session
     from placebot.system.cell_client import place_handing_over
     from placebot.system.process import PlacebotProcess, wait_token
     from placebot.system.process import free_port as fp
-    from placebot.service.config import ZenohSettings
-    from placebot.service.zenoh_session import open_session
 
     port, cport, prefix = fp(), fp(), f"bench-lib-{os.getpid()}"
     cfg = tmp / "lib.toml"

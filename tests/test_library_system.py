@@ -12,12 +12,12 @@ import pytest
 from service_harness import DaemonProcess, free_port, session, toml_config
 from test_library import FAST, handled_box
 
-from placebot.system.cell_client import ask_place, ground_truth, place_handing_over
 from placebot.cli.main import main
 from placebot.library.config import LibraryConfig
 from placebot.library.entry import AddRequest
 from placebot.library.store import Library
 from placebot.shapes.library_shape import LIBRARY_ENV
+from placebot.system.cell_client import ask_place, ground_truth, place_handing_over
 
 pytestmark = pytest.mark.slow
 
