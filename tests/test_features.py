@@ -234,6 +234,21 @@ def test_fast_path_matches_the_reference_with_other_settings(clouds, rng):
     assert_same_features(featurize(op, ap, T, cfg), featurize_reference(op, ap, T, cfg))
 
 
+def test_point_clouds_sample_every_surface_at_one_density():
+    # a fixed density per cm^2, whatever the shape's size: a hook and a table alike
+    cfg = FeatureConfig()
+    for obj_name, area_name in (("candy-cane", "hook"), ("plate", "flat")):
+        obj, area = get_shape(obj_name, "object"), get_shape(area_name, "area")
+        op, ap = point_clouds(obj, area, cfg, 0)
+        assert len(op) == round(3.0 * obj.surface.area * 1e4)
+        assert len(ap) == round(3.0 * area.surface.area * 1e4)
+    # a fixed count, when asked for, overrides the density
+    op, ap = point_clouds(obj, area, FeatureConfig(object_points=100, area_points=200), 0)
+    assert (len(op), len(ap)) == (100, 200)
+    with pytest.raises(FeatureError, match="point_count kind must be 'object' or 'area', got 'cup'"):
+        cfg.point_count(1.0, "cup")
+
+
 def test_below_table_answers_as_the_below_index(clouds, rng):
     for _op, ap in clouds.values():
         below = BelowIndex.build(ap, CFG.contact_cell_m)
@@ -302,8 +317,8 @@ def test_bad_input(clouds):
         featurize(np.full_like(op, np.nan), ap, np.eye(4), CFG)
     with pytest.raises(FeatureError, match=r"placements must have shape \(N,4,4\) with N >= 1, got \(0, 4, 4\)"):
         featurize(op, ap, np.zeros((0, 4, 4)), CFG)
-    with pytest.raises(FeatureError, match="contact_k"):
-        FeatureConfig(contact_k=5000)
+    with pytest.raises(FeatureError, match=r"FeatureConfig.contact_k \(5000\) exceeds object_points \(1000\)"):
+        FeatureConfig(object_points=1000, contact_k=5000)
     sheared = np.stack([np.eye(4), make_pose(np.diag([1.0, 1.0, 1.2]))])
     with pytest.raises(
         FeatureError, match=r"placement 1 \(of 2\) is not a rigid transform .*expected an orthonormal rotation"

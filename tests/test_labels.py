@@ -63,3 +63,10 @@ def test_every_rule_refers_to_regions_the_area_has():
         for c in rule.conditions:
             if isinstance(c, Inside):
                 assert c.region in area.regions, f"{o}:{a} needs region {c.region!r}"
+
+
+def test_a_plate_lies_flat_on_a_table_on_either_face():
+    # the paper's "flat on a table", as for the disc: face up and face down are both preferred
+    plate, flat = get_shape("plate", "object"), get_shape("flat", "area")
+    poses = np.stack([make_pose(R) for R in (np.eye(3), rot_x(np.pi), rot_x(np.pi / 2), rot_x(np.deg2rad(10.0)))])
+    assert preferred(plate, flat, poses).tolist() == [True, True, False, True]

@@ -1,3 +1,4 @@
+import dataclasses
 import json
 
 import numpy as np
@@ -5,7 +6,7 @@ import pytest
 
 from placebot.cli.main import main
 from placebot.learning.errors import LearningError
-from placebot.learning.model import load_model
+from placebot.learning.model import load_model, vote
 from placebot.learning.train import train_model
 
 
@@ -32,10 +33,26 @@ def test_train_save_load_score(tmp_path, method):
     assert y[np.argmax(m.scores(X, "obj1:area1"))]
     if method != "joint":
         per_task = np.stack([m.scores(X, t) for t in m.tasks], axis=1)
-        assert np.allclose(m.scores(X, "new:pair"), per_task.mean(axis=1))  # voting
+        z = (per_task - per_task.mean(axis=0)) / per_task.std(axis=0)
+        assert m.voting == "standardised" and back.voting == "standardised"
+        assert np.allclose(m.scores(X, "new:pair"), z.mean(axis=1))  # voting on one scale
+        raw = dataclasses.replace(m, voting="raw")
+        assert np.allclose(raw.scores(X, "new:pair"), per_task.mean(axis=1))  # the paper's raw mean
     if method == "shared":
         assert np.allclose(back.S + back.B, back.W)
     assert back.hyper == m.hyper and back.data_digest == "abc"
+
+
+def test_vote_puts_every_model_on_one_scale():
+    # model 0's margins are 100 times model 1's: a raw mean follows model 0, the standardised
+    # vote weighs both alike
+    S = np.array([[100.0, -1.0], [0.0, 1.0], [-100.0, 0.0]])
+    assert np.argmax(vote(S, "raw")) == 0
+    z = vote(S, "standardised")
+    assert np.allclose(z, ((S - S.mean(0)) / S.std(0)).mean(axis=1))
+    assert np.allclose(vote(np.ones((3, 2)), "standardised"), 0.0)  # constant scores add nothing
+    with pytest.raises(LearningError, match="unknown voting 'median'; valid: 'standardised', 'raw'"):
+        vote(S, "median")
 
 
 def test_load_errors(tmp_path):

@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -62,6 +64,28 @@ def test_free_fall_is_unstable_and_stops_early(test_box, flat):
     assert not r.stable[0] and not r.settled[0]
     # aborts once it has fallen 3 x 2 cm: sqrt(2 * 0.06 / g) = 0.11 s
     assert r.sim_time_s[0] < 0.2
+
+
+def test_a_placement_still_moving_at_the_cap_is_unstable(test_box, flat):
+    # dropped 30 cm with tolerances wide enough to pass: it lands at 0.25 s and is still coming
+    # to rest at the 0.35 s cap, so it has not settled and is not a placement
+    cfg = StabilityConfig(
+        max_time_s=0.35,
+        min_time_s=0.3,
+        perturb_second_after_s=0.05,
+        perturb=False,
+        translation_tol_m=0.5,
+        rotation_tol_deg=60.0,
+    )
+    pose = make_pose(t=[0.0, 0.0, 0.3])
+    r = simulate_placements(test_box, flat, pose, cfg)
+    assert not r.settled[0] and not r.stable[0]
+    assert r.translation_m[0] < 0.5  # within the tolerance: only the settling rule says no
+    judged_where_it_stands = simulate_placements(test_box, flat, pose, dataclasses.replace(cfg, require_settled=False))
+    assert judged_where_it_stands.stable[0]
+    assert StabilityConfig().max_time_s == 5.0 and StabilityConfig().require_settled
+    with pytest.raises(PhysicsConfigError, match="StabilityConfig.require_settled must be true or false, got 1"):
+        StabilityConfig(require_settled=1)
 
 
 def test_bad_placements_are_rejected(test_box, flat):

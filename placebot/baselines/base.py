@@ -19,13 +19,17 @@ class CandidateSet:
     """What a baseline may look at: the placements and the clouds, never the labels.
 
     poses: (N,4,4) ``T_area_object`` [m]; orientation_index: (N,) index into the 18
-    orientations; object_points: (M,3) [object frame, m]; area_points: (P,3) [area frame, m].
+    orientations; object_points: (M,3) [object frame, m]; area_points: (P,3) [area frame, m];
+    object_name: the object's family (its pre-defined upright pose); supported: (N,) whether
+    lowering found a support below the placement (None: all were).
     """
 
     poses: np.ndarray
     orientation_index: np.ndarray
     object_points: np.ndarray
     area_points: np.ndarray
+    object_name: str = ""
+    supported: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         n = len(self.poses)
@@ -33,6 +37,8 @@ class CandidateSet:
             raise BaselineError(f"poses must have shape (N,4,4) with N >= 1, got {np.shape(self.poses)}")
         if np.shape(self.orientation_index) != (n,):
             raise BaselineError(f"orientation_index must have shape ({n},), got {np.shape(self.orientation_index)}")
+        if self.supported is not None and np.shape(self.supported) != (n,):
+            raise BaselineError(f"supported must have shape ({n},), got {np.shape(self.supported)}")
 
 
 class Baseline(ABC):

@@ -11,8 +11,18 @@ Flat surfaces are detected in the area's point cloud, not taken from its model:
    higher and at least 4 of its 8 neighbours are within ``flat_tol_m`` of it. (A cell that
    caught no top point shows a lower surface, e.g. the underside of a table: it is not flat
    itself but does not spoil its neighbours.)
-3. A candidate is *on a flat surface* when it is upright (orientation 0 or 1: the object's
-   model z up, its pre-defined upright pose), at least ``coverage`` of the cells under its
+3. The area *has a flat surface* (the paper: "a table or a pen holder", not "racks or
+   stemware holder") when its flat cells cover at least ``area_flat_fraction`` of the cells
+   that caught a point: a table top is nearly all flat, a rack's wires and pegs or a hook's
+   rod are not, though a rack's base between its pegs has flat-looking patches. In an area
+   without one the ranking is random (chance), as the paper says. At 3 points/cm^2 and 2 cm
+   cells: flat 0.99, stemware holder 0.65, rack-2 0.56, rack-3 0.50, rack-1 0.42, pen holder
+   and hook 0 (the pen holder's 8 cm floor is seen only by cells beside its wall), so with
+   the default 0.8 only the table has one.
+4. A candidate is *on a flat surface* when it is in the object's pre-defined upright pose
+   (``UPRIGHT_POSES``: orientation 0 or 1, the model z up, for a plate, mug, glass, bowl or
+   disc; lying, tilt 90 degrees, for the long thin objects, spoon, tuning fork and candy
+   cane, which rest on a table on their side), at least ``coverage`` of the cells under its
    footprint (the x-y box of its points) hold points, at least ``coverage`` of those are flat
    cells, their heights span at most ``flat_tol_m``, and its lowest point is within
    ``contact_tol_m`` above them. The 2 cm cells hold a few points each at the study's 5000
@@ -20,6 +30,10 @@ Flat surfaces are detected in the area's point cloud, not taken from its model:
 
 Candidates on a flat surface rank first, in random order; the rest follow in random order.
 With none on a flat surface, the ranking is random (chance). Seeded.
+
+(The study's first version stood every object on its model z, which put the cane, the spoon
+and the fork on end on a table, and looked for flat patches in every area, which found the
+racks' bases.)
 """
 
 from __future__ import annotations
@@ -31,6 +45,14 @@ import numpy as np
 from placebot.baselines.base import Baseline, CandidateSet, register
 
 UPRIGHT = (0, 1)
+LYING = tuple(range(4, 12))
+UPRIGHT_POSES: dict[str, tuple[int, ...]] = {"spoon": LYING, "tuning-fork": LYING, "candy-cane": LYING}
+"""The pre-defined upright pose (orientation indices) of each object family; UPRIGHT otherwise."""
+
+
+def upright_pose(object_name: str) -> tuple[int, ...]:
+    """The orientation indices of ``object_name``'s pre-defined upright pose."""
+    return UPRIGHT_POSES.get(object_name, UPRIGHT)
 
 
 def height_map(area_points: np.ndarray, cell_m: float) -> tuple[np.ndarray, np.ndarray]:
@@ -62,17 +84,31 @@ class FlatUpright(Baseline):
     random = True
 
     def __init__(
-        self, cell_m: float = 0.02, flat_tol_m: float = 0.003, coverage: float = 0.7, contact_tol_m: float = 0.01
+        self,
+        cell_m: float = 0.02,
+        flat_tol_m: float = 0.003,
+        coverage: float = 0.7,
+        contact_tol_m: float = 0.01,
+        area_flat_fraction: float = 0.8,
     ) -> None:
         self.cell_m, self.flat_tol_m, self.coverage, self.contact_tol_m = cell_m, flat_tol_m, coverage, contact_tol_m
+        self.area_flat_fraction = area_flat_fraction
+
+    def area_is_flat(self, area_points: np.ndarray) -> bool:
+        """Whether the area has a flat surface (step 3 of the module doc)."""
+        H, _ = height_map(area_points, self.cell_m)
+        filled = np.isfinite(H)
+        return bool(filled.any() and flat_cells(H, self.flat_tol_m).sum() >= self.area_flat_fraction * filled.sum())
 
     def on_flat(self, cands: CandidateSet) -> np.ndarray:
         """(N,) whether each candidate is upright on a detected flat surface."""
+        out = np.zeros(len(cands.poses), dtype=bool)
+        if not self.area_is_flat(cands.area_points):
+            return out
         H, origin = height_map(cands.area_points, self.cell_m)
         F = flat_cells(H, self.flat_tol_m)
         P = np.asarray(cands.object_points, dtype=np.float64)
-        out = np.zeros(len(cands.poses), dtype=bool)
-        for n in np.flatnonzero(np.isin(cands.orientation_index, UPRIGHT)):
+        for n in np.flatnonzero(np.isin(cands.orientation_index, upright_pose(cands.object_name))):
             T = cands.poses[n]
             w = P @ T[:3, :3].T + T[:3, 3]
             lo = np.floor((w[:, :2].min(axis=0) - origin) / self.cell_m).astype(int)

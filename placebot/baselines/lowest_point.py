@@ -2,7 +2,10 @@
 
 The placing point is the centre of the object's bounding box at the placement, as in the
 features (:mod:`placebot.features`); the lower it is in the area's frame, the higher the score.
-Deterministic; ties go by candidate index (the metrics' rule).
+Only supported candidates are ranked by height (lowering found a support below them); the
+unsupported ones, which float where they were drawn in an area without a floor (the pen
+holder's and the hook's boxes), follow, by height too. Deterministic; ties go by candidate
+index (the metrics' rule).
 """
 
 from __future__ import annotations
@@ -25,7 +28,12 @@ class LowestPoint(Baseline):
     random = False
 
     def scores(self, cands: CandidateSet, seed: int) -> np.ndarray:
-        return -placing_points(cands)[:, 2]
+        z = placing_points(cands)[:, 2]
+        if cands.supported is None:
+            return -z
+        # every supported candidate before every unsupported one, each group lowest first
+        span = float(np.ptp(z)) + 1.0
+        return -z + span * np.asarray(cands.supported, dtype=bool)
 
 
 register(LowestPoint())

@@ -26,6 +26,9 @@ class CandidateConfig:
       above the first support below it, as a robot without force sensing lowers an object to
       a computed contact height; one with nothing below stays where it was drawn (it will
       fall, and be labelled unstable).
+    - ``lower`` False keeps every collision-free placement where it was drawn, in the box, as
+      the paper appears to draw them (issue 16's variant: how much the candidate population
+      explains); ``supported`` is then False for all.
     """
 
     num_locations: int = 100
@@ -35,6 +38,7 @@ class CandidateConfig:
     min_drop_step_m: float = 0.0015
     search_tol_m: float = 0.00005
     max_lowering_iterations: int = 1000
+    lower: bool = True
 
     def __post_init__(self) -> None:
         check_int(self, "num_locations", 1, CandidateError)
@@ -45,6 +49,11 @@ class CandidateConfig:
             raise CandidateError(f"CandidateConfig.surface_fraction must be in [0, 1], got {self.surface_fraction!r}")
         if self.search_tol_m >= self.contact_gap_m:
             raise CandidateError("CandidateConfig.search_tol_m must be smaller than contact_gap_m")
+        if not isinstance(self.lower, bool):
+            raise CandidateError(f"CandidateConfig.lower must be true or false, got {self.lower!r}")
 
     def to_json(self) -> dict:
-        return {f.name: getattr(self, f.name) for f in fields(self)}
+        out = {f.name: getattr(self, f.name) for f in fields(self)}
+        if self.lower:  # the default is left out, so that the datasets built before it keep their digests
+            del out["lower"]
+        return out

@@ -160,7 +160,7 @@ def generate_candidates(
             if world.min_distance(ob, ab, SIGN_M) < 0.0:
                 continue
             free[i] = True
-            T, ok = lower_onto(world, ob, ab, obj, area, T0, cfg)
+            T, ok = lower_onto(world, ob, ab, obj, area, T0, cfg) if cfg.lower else (T0.copy(), False)
             kept.append(T)
             supported.append(ok)
         if progress is not None and n:

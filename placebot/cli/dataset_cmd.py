@@ -14,13 +14,18 @@ class DatasetCommand(Command):
     help = "build the study's labelled dataset"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build,crosscheck,show}")
+        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build,crosscheck,show,digest}")
         b = sub.add_parser("build", help="candidates and physics labels per pair and split")
         b.add_argument("--out", required=True, help="output folder")
         b.add_argument("--pairs", default=None, help="comma-separated OBJECT:AREA pairs (default: all 27)")
         b.add_argument("--split", default="both", help="train, test or both (default both)")
         b.add_argument("--seed", type=int, default=0, help="build seed (default 0)")
         b.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+        b.add_argument(
+            "--unlowered",
+            action="store_true",
+            help="keep candidates where they are drawn in the box, not lowered onto a support (the paper's apparent way)",
+        )
         b.add_argument("--no-progress", action="store_true", help="no progress bar")
         c = sub.add_parser("crosscheck", help="re-simulate a sample of the labels in MuJoCo and report agreement")
         c.add_argument("--data", required=True, help="a built dataset folder")
@@ -37,7 +42,27 @@ class DatasetCommand(Command):
         sh.add_argument("--per-class", type=int, default=4, help="placements of each kind (default 4)")
         sh.add_argument("--out", default=None, help="PNG path (default DATA/OBJECT__AREA__SPLIT.png)")
 
+        dg = sub.add_parser("digest", help="digest of a built dataset's contents, and of the shapes' surfaces")
+        dg.add_argument("--data", required=True, help="a built dataset folder")
+        dg.add_argument("--files", action="store_true", help="also every file's digest")
+
     def run(self, args: argparse.Namespace) -> int:
+        if args.dataset_cmd == "digest":
+            from placebot.dataset.digest import content_digest, surface_digest
+            from placebot.dataset.pairs import STUDY_PAIRS
+            from placebot.shapes.registry import get_shape
+
+            digest, files = content_digest(args.data)
+            print(f"dataset {digest} ({len(files)} files)")
+            if args.files:
+                for name, d in files.items():
+                    print(f"  {name} {d}")
+            for kind, names in (
+                ("object", sorted({p.object for p in STUDY_PAIRS})),
+                ("area", sorted({p.area for p in STUDY_PAIRS})),
+            ):
+                print(f"{kind} surfaces: " + ", ".join(f"{n} {surface_digest(get_shape(n, kind))}" for n in names))
+            return 0
         if args.dataset_cmd == "show":
             from pathlib import Path
 
@@ -75,8 +100,18 @@ class DatasetCommand(Command):
             return 0
         pairs = parse_pairs(args.pairs)
         splits = parse_splits(args.split)
+        from placebot.candidates.config import CandidateConfig
+        from placebot.dataset.label import LabelSettings
+
+        settings = LabelSettings(candidates=CandidateConfig(lower=not args.unlowered))
         summary = build_dataset(
-            args.out, pairs, splits, seed=args.seed, workers=args.workers, show_progress=not args.no_progress
+            args.out,
+            pairs,
+            splits,
+            seed=args.seed,
+            workers=args.workers,
+            show_progress=not args.no_progress,
+            settings=settings,
         )
         t = summary["totals"]
         print(

@@ -53,12 +53,14 @@ class EvaluateCommand(Command):
         )
         parser.add_argument("--scenarios", default=None, help="SESO,SENO,NESO,NENO (default: all)")
         parser.add_argument(
-            "--methods", default=None, help="chance,flat-upright,lowest-point,independent,joint,shared (default: all)"
+            "--methods",
+            default=None,
+            help="chance,flat-upright,lowest-point,independent,joint,shared,boosted (default: all)",
         )
         parser.add_argument(
             "--quick",
             action="store_true",
-            help="one grid point per method (C=1; C=1, lambda_S=1, lambda_B=1): no selection",
+            help="one grid point per method (C=1; C=1, lambda_S=1, lambda_B=1; 50 trees): no selection",
         )
         parser.add_argument("--workers", type=int, default=0, help="training processes (default: one per CPU)")
         parser.add_argument("--seed", type=int, default=0, help="seed of the random baselines (default 0)")
@@ -78,7 +80,9 @@ class EvaluateCommand(Command):
         out = check_writable_dir(args.out)
         kw = {}
         if args.quick:
-            kw = {"grid_C": (1.0,), "grid_shared": ((1.0, 1.0, 1.0),)}
+            from placebot.learning.boosted import BoostedHyper
+
+            kw = {"grid_C": (1.0,), "grid_shared": ((1.0, 1.0, 1.0),), "grid_boosted": (BoostedHyper(max_iter=50),)}
         pool = parse_pairs(args.pool)
         pairs = parse_pairs(args.pairs) if args.pairs else pool
         cfg = StudyConfig(

@@ -36,6 +36,27 @@ def select_hyper(data: str, pairs, method: str, workers: int) -> tuple[dict, dic
     return hyper, sel
 
 
+def selection_from_report(path: str, method: str) -> tuple[dict, dict]:
+    """The hyper-parameters ``placebot evaluate`` chose for ``method`` (its ``report.json``): the
+    same leave-one-task-out on the same training splits and grid as ``--select``, not run twice."""
+    import json
+    from pathlib import Path
+
+    from placebot.learning.errors import LearningError
+
+    try:
+        rep = json.loads(Path(path).read_text())
+        sel = rep["selection"][method]
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise LearningError(
+            f"--selection-from {path!r} holds no selection for {method!r} (expected a report.json written by "
+            f"'placebot evaluate' with that method): {exc}"
+        ) from exc
+    chosen = sel["chosen"]
+    chosen = (chosen,) if isinstance(chosen, float) else tuple(chosen)
+    return dict(zip(("C", "lam_s", "lam_b"), chosen)), sel | {"from": str(path)}
+
+
 class TrainCommand(Command):
     name = "train"
     help = "train a joint, independent or shared-sparsity SVM on a dataset's training split"
@@ -54,6 +75,12 @@ class TrainCommand(Command):
             help="choose the hyper-parameters on the training splits by leave-one-task-out "
             "(NENO rule; the grid of 'placebot evaluate') instead of --C/--lam-s/--lam-b",
         )
+        parser.add_argument(
+            "--selection-from",
+            default=None,
+            metavar="REPORT_JSON",
+            help="use the hyper-parameters 'placebot evaluate' chose (its report.json), the same selection as --select",
+        )
         parser.add_argument("--workers", type=int, default=0, help="--select: processes (default: one per CPU)")
         parser.add_argument("--tol", type=float, default=1e-5, help="relative duality gap to certify (default 1e-5)")
 
@@ -64,6 +91,9 @@ class TrainCommand(Command):
         if args.select:
             hyper, selection = select_hyper(args.data, pairs, args.method, args.workers)
             print(f"chose {hyper} by leave-one-task-out on the training splits", file=sys.stderr)
+        elif args.selection_from:
+            hyper, selection = selection_from_report(args.selection_from, args.method)
+            print(f"{hyper}, chosen by leave-one-task-out in {args.selection_from}", file=sys.stderr)
         model = train_model(tasks, args.method, FEATURE_VERSION, digest, tol=args.tol, **hyper)
         if selection:
             model = dataclasses.replace(model, selection=selection)

@@ -24,7 +24,7 @@ from placebot.shapes.registry import get_shape
 
 log = logging.getLogger(__name__)
 
-LABEL_VERSION = 3
+LABEL_VERSION = 4
 """Bumped whenever candidate drawing, simulation or rules change what a seed produces."""
 
 

@@ -9,9 +9,10 @@ from placebot.dataset.pairs import STUDY_PAIRS, Pair
 from placebot.errors import choices
 from placebot.evaluation.errors import EvaluationError
 from placebot.evaluation.scenarios import SCENARIOS
+from placebot.learning.boosted import BoostedHyper
 
 BASELINE_METHODS: tuple[str, ...] = ("chance", "flat-upright", "lowest-point")
-LEARNED_METHODS: tuple[str, ...] = ("independent", "joint", "shared")
+LEARNED_METHODS: tuple[str, ...] = ("independent", "joint", "shared", "boosted")
 METHODS: tuple[str, ...] = BASELINE_METHODS + LEARNED_METHODS
 
 FEATURE_GROUPS: dict[str, slice] = {
@@ -40,17 +41,23 @@ class StudyConfig:
     """The pairs that may be training tasks (voters); the test pairs must be among them."""
     scenarios: tuple[str, ...] = SCENARIOS
     methods: tuple[str, ...] = METHODS
-    grid_C: tuple[float, ...] = (0.01, 0.1, 1.0)
-    """C for the independent and joint SVMs."""
+    grid_C: tuple[float, ...] = (0.0001, 0.001, 0.01, 0.1, 1.0)
+    """C for the independent and joint SVMs (the first study chose the bottom of 0.01-1: widened)."""
     grid_shared: tuple[tuple[float, float, float], ...] = (
+        (0.01, 0.1, 1.0),
+        (0.1, 0.01, 1.0),
         (0.1, 0.1, 1.0),
-        (0.1, 1.0, 1.0),
-        (0.1, 1.0, 10.0),
         (1.0, 1.0, 1.0),
         (1.0, 1.0, 10.0),
-        (1.0, 10.0, 10.0),
     )
-    """(C, lambda_S, lambda_B) for the shared-sparsity SVM."""
+    """(C, lambda_S, lambda_B) for the shared-sparsity SVM (the first study chose (0.1, 0.1, 1), the
+    bottom of its C and lambda_S: widened down; its poorest points dropped to keep the run short)."""
+    grid_boosted: tuple[BoostedHyper, ...] = (
+        BoostedHyper(learning_rate=0.1, max_leaf_nodes=15, max_iter=150, balance="class"),
+        BoostedHyper(learning_rate=0.1, max_leaf_nodes=15, max_iter=150, balance="task"),
+        BoostedHyper(learning_rate=0.05, max_leaf_nodes=31, max_iter=300, min_samples_leaf=50, balance="class"),
+    )
+    """Gradient-boosted trees (``placebot.learning.boosted``)."""
     tol: float = 1e-3
     """Relative duality gap every trained model must certify."""
     max_iter: int = 20000
@@ -62,6 +69,9 @@ class StudyConfig:
     pictures: tuple[str, ...] = ("plate:rack-1", "martini:stemware-holder", "spoon:pen-holder")
     """Pairs whose top-5 test placements are rendered (NENO shared, else the best available)."""
     table2: bool = field(default=True)
+    diagnostics: bool = True
+    """Also rank by the diagnostics (``placebot.evaluation.diagnostics``): the orientation prior
+    and the preferred-tilt oracle (NENO). Diagnostics, never methods."""
     selection_only: bool = False
     """Only choose hyper-parameters (on training splits): no test split is read, no record made."""
 
@@ -84,6 +94,8 @@ class StudyConfig:
         for g in self.grid_shared:
             if len(g) != 3 or not g[0] > 0 or g[1] < 0 or g[2] < 0:
                 raise EvaluationError(f"grid_shared entries are (C > 0, lambda_S >= 0, lambda_B >= 0), got {g}")
+        if not self.grid_boosted or not all(isinstance(g, BoostedHyper) for g in self.grid_boosted):
+            raise EvaluationError(f"grid_boosted must be BoostedHyper values, got {self.grid_boosted}")
         if not 0 < self.tol < 1:
             raise EvaluationError(f"tol must be in (0, 1), got {self.tol}")
         if self.random_draws < 1:

@@ -4,13 +4,14 @@ and returns the scores it gives to the splits it is judged on (never labels of a
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from placebot.dataset.pairs import Pair
 from placebot.evaluation.config import FEATURE_GROUPS
 from placebot.evaluation.study_data import cached_split
+from placebot.learning.boosted import BoostedHyper, train_boosted
 from placebot.learning.train import train_model
 
 SPLITS = ("train", "test")
@@ -63,6 +64,29 @@ class MultiTaskJob:
         return float(len(self.train)) * (3.0 if self.method == "shared" else 1.0)
 
 
+@dataclass(frozen=True)
+class BoostedJob:
+    """Gradient-boosted trees on several tasks' training splits (all pooled), scored on the
+    held-out pair's train split (for choosing hyper-parameters) and test split (the report)."""
+
+    data: str
+    scenario: str
+    test: Pair
+    train: tuple[Pair, ...]
+    hyper: BoostedHyper
+    seed: int = 0
+    splits: tuple[str, ...] = SPLITS
+    method: str = "boosted"
+
+    @property
+    def key(self) -> tuple:
+        return ("boosted", self.scenario, self.test.key, self.hyper)
+
+    @property
+    def cost(self) -> float:
+        return float(len(self.train)) * self.hyper.max_iter / 50.0
+
+
 def _solver_info(model) -> dict:
     s = model.solver
     return {k: s.get(k) for k in ("status", "iterations", "time_s", "objective", "relative_gap", "duality_gap")}
@@ -107,6 +131,11 @@ def run_multitask(job: MultiTaskJob) -> tuple[tuple, dict]:
         C, ls, lb = job.hyper
         m = train_model(tasks, "shared", 0, "", C=C, lam_s=ls, lam_b=lb, tol=job.tol, max_iter=job.max_iter)
     scores = {s: m.scores(cached_split(job.data, job.test, s).features, job.test.key) for s in job.splits}
+    if job.test.key not in m.tasks:  # the paper's literal raw mean, reported beside the standardised vote
+        raw = replace(m, voting="raw")
+        scores |= {
+            f"{s}_raw": raw.scores(cached_split(job.data, job.test, s).features, job.test.key) for s in job.splits
+        }
     extra = {}
     if m.S is not None:
         extra = {
@@ -116,6 +145,22 @@ def run_multitask(job: MultiTaskJob) -> tuple[tuple, dict]:
     return job.key, {"scores": scores, "solver": _solver_info(m) | extra, "wall_s": time.perf_counter() - t0}
 
 
+def run_boosted(job: BoostedJob) -> tuple[tuple, dict]:
+    t0 = time.perf_counter()
+    tasks = {}
+    for q in job.train:
+        d = cached_split(job.data, q, "train")
+        tasks[q.key] = (d.features, d.valid)
+    m = train_boosted(tasks, job.hyper, job.seed)
+    scores = {s: m.scores(cached_split(job.data, job.test, s).features) for s in job.splits}
+    t = time.perf_counter() - t0
+    return job.key, {"scores": scores, "solver": {"status": "fitted", "time_s": t}, "wall_s": t}
+
+
 def run_job(job) -> tuple[tuple, dict]:
     """Dispatch (a module-level function, so that spawn workers can run it)."""
-    return run_independent(job) if isinstance(job, IndependentJob) else run_multitask(job)
+    if isinstance(job, IndependentJob):
+        return run_independent(job)
+    if isinstance(job, BoostedJob):
+        return run_boosted(job)
+    return run_multitask(job)

@@ -11,6 +11,7 @@ import numpy as np
 
 from placebot import __version__
 from placebot.evaluation import paper
+from placebot.evaluation.diagnostics import TILTS_DEG
 from placebot.evaluation.errors import EvaluationError
 from placebot.evaluation.metrics import precision_at, r0
 from placebot.evaluation.runner import StudyResult
@@ -159,8 +160,9 @@ def report_markdown(res: StudyResult, rep: dict) -> str:
         _table(["pair", "valid"] + [column_name(*c) for c in cols], rows),
         "",
     ]
+    L += diagnostics_markdown(res, cols)
     # expectations
-    L += ["## The paper's expectations, checked on these numbers", ""]
+    L += ["## The paper's expectations (and issue 16's goals), checked on these numbers", ""]
     for o in rep["orderings"]:
         mark = {True: "holds", False: "**does not hold**", None: "not measured"}[o["holds"]]
         L.append(f"- {o['expectation']}: {mark}")
@@ -181,6 +183,81 @@ def report_markdown(res: StudyResult, rep: dict) -> str:
         "",
     ]
     return "\n".join(L)
+
+
+def stable_pre5(res: StudyResult, rec: dict) -> float:
+    """Pre@5 of a record's ranking counting every stable placement as a hit."""
+    sc = res.scores[rec["scores_key"]]
+    rows = sc if sc.ndim == 2 else sc[None]
+    return float(np.mean([precision_at(x, res.stable[rec["pair"]], 5) for x in rows]))
+
+
+def _top_tilt(res: StudyResult, rec: dict) -> str:
+    sc = res.scores[rec["scores_key"]]
+    s = sc[0] if sc.ndim == 2 else sc
+    o = res.orientations.get(rec["pair"])
+    if o is None:
+        return ""
+    return f"{TILTS_DEG[o[int(np.argsort(-s, kind='stable')[0])]]:.0f}"
+
+
+def diagnostics_markdown(res: StudyResult, cols: list) -> list[str]:
+    """Stable-only Pre@5 of every column, and the per-pair table of where each NENO ranking's
+    first valid placement lands (with the tilt of its top placement)."""
+    recs = res.records
+    rows = []
+    for c in cols:
+        ok = [r for r in select(recs, *c) if r["available"] and r["pair"] in res.stable]
+        if not ok:
+            continue
+        a, p5, n = mean_of(ok)
+        rows.append([column_name(*c), _pair_cell(a, p5), f"{np.mean([stable_pre5(res, r) for r in ok]):.2f}", str(n)])
+    L = [
+        "## Diagnostics",
+        "",
+        "`orientation-prior/NENO` ranks by how often each of the 18 orientations was valid in the NENO training "
+        "tasks (no geometry); `oracle-tilt/NENO` is independent/NENO with the candidates at the pair's preferred "
+        "tilt (from its training split) moved first: diagnostics, not methods. `-raw`: voting by the paper's "
+        "literal mean of raw scores, beside the standardised vote. Stable-only Pre@5 counts any stable placement "
+        "in the top five as a hit.",
+        "",
+        _table(["column", "R0 / Pre@5 (valid)", "Pre@5 (stable only)", "pairs"], rows),
+        "",
+    ]
+    neno = [
+        c
+        for c in (
+            ("chance", None),
+            ("orientation-prior", "NENO"),
+            ("oracle-tilt", "NENO"),
+            ("independent", "NENO"),
+            ("independent-raw", "NENO"),
+            ("shared", "NENO"),
+            ("joint", "NENO"),
+            ("boosted", "NENO"),
+        )
+        if select(recs, *c)
+    ]
+    rows = []
+    for p in res.config.pairs:
+        cells = []
+        for c in neno:
+            rr = [r for r in select(recs, *c) if r["pair"] == p.key]
+            if not rr or not rr[0]["available"]:
+                cells.append("-")
+                continue
+            tilt = _top_tilt(res, rr[0]) if c[0] != "chance" else ""
+            cells.append(f"{rr[0]['r0']:.0f}" + (f" ({tilt})" if tilt else ""))
+        pref = res.preferred_tilts.get(p.key)
+        rows.append([p.key, "-" if pref is None else f"{pref:.0f}"] + cells)
+    L += [
+        "Where each NENO ranking's first valid placement lands (R0), with the tilt [deg] of its top-ranked "
+        "placement in brackets; 'preferred' is the tilt valid most often in the pair's training split.",
+        "",
+        _table(["pair", "preferred tilt"] + [column_name(*c) for c in neno], rows),
+        "",
+    ]
+    return L
 
 
 def reading(res: StudyResult) -> list[str]:
@@ -259,6 +336,8 @@ def write_report(res: StudyResult, out: str | Path) -> dict:
 
 
 def _json_default(o):
+    if hasattr(o, "to_json"):
+        return o.to_json()
     if isinstance(o, (np.floating, np.integer)):
         return o.item()
     if isinstance(o, tuple):

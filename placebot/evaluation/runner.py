@@ -18,10 +18,12 @@ import numpy as np
 from placebot.baselines import get_baseline
 from placebot.dataset.pairs import Pair
 from placebot.evaluation.config import FEATURE_GROUPS, StudyConfig
-from placebot.evaluation.jobs import IndependentJob, MultiTaskJob, run_job
+from placebot.evaluation.diagnostics import orientation_prior_scores, preferred_tilt, preferred_tilt_oracle_scores
+from placebot.evaluation.jobs import BoostedJob, IndependentJob, MultiTaskJob, run_job
 from placebot.evaluation.metrics import precision_at, r0
 from placebot.evaluation.scenarios import training_pairs
 from placebot.evaluation.study_data import cached_split
+from placebot.learning.model import vote
 
 log = logging.getLogger(__name__)
 
@@ -36,6 +38,10 @@ class StudyResult:
     labels: dict[str, np.ndarray] = field(default_factory=dict)
     stable: dict[str, np.ndarray] = field(default_factory=dict)
     """The test splits' stability labels (valid = stable and preferred), for the reading."""
+    orientations: dict[str, np.ndarray] = field(default_factory=dict)
+    """The test splits' orientation indices (0-17), for the diagnostics."""
+    preferred_tilts: dict[str, float] = field(default_factory=dict)
+    """Each test pair's preferred tilt [deg], from its training split (the oracle's)."""
     selection: dict[str, dict] = field(default_factory=dict)
     timings: dict[str, float] = field(default_factory=dict)
     data_digest: str = ""
@@ -129,6 +135,10 @@ def run_study(
     for k, d in test.items():
         res.labels[k] = d.valid
         res.stable[k] = d.stable
+        res.orientations[k] = d.candidates.orientation_index
+    for p in pairs if not cfg.selection_only else ():
+        tr = cached_split(data, p, "train")
+        res.preferred_tilts[p.key] = preferred_tilt(tr.candidates.orientation_index, tr.valid)
 
     def record(
         pair: Pair, scenario: str | None, method: str, features: str, scores: np.ndarray | None, **extra
@@ -171,14 +181,29 @@ def run_study(
             record(p, None, method, "all", sc, draws=cfg.random_draws if b.random else 1)
     res.timings["baselines_s"] = time.perf_counter() - t0
 
-    # phase 1: independent SVMs of every task, and the NENO grids of joint and shared
+    neno = {p.key: training_pairs("NENO", p, cfg.pool) for p in pairs}
+    # diagnostics (issue 16), never methods: the orientation prior of the NENO training tasks
+    if not cfg.selection_only and cfg.diagnostics:
+        for p in pairs:
+            tr = [cached_split(data, q, "train") for q in neno[p.key]]
+            sc = (
+                orientation_prior_scores(
+                    [d.candidates.orientation_index for d in tr],
+                    [d.valid for d in tr],
+                    test[p.key].candidates.orientation_index,
+                )
+                if tr
+                else None
+            )
+            record(p, "NENO", "orientation-prior", "all", sc, train_pairs=[q.key for q in neno[p.key]])
+
+    # phase 1: independent SVMs of every task, and the NENO grids of joint, shared and boosted
     jobs: list = []
     if "independent" in cfg.methods:
         t2_pairs = {p.key for p in pairs} if (cfg.table2 and "SESO" in cfg.scenarios) else set()
         for q in cfg.pool:
             groups = tuple(FEATURE_GROUPS) if q.key in t2_pairs else ("all",)
             jobs.append(IndependentJob(data, q, cfg.pool, cfg.grid_C, groups, cfg.tol, cfg.max_iter, splits))
-    neno = {p.key: training_pairs("NENO", p, cfg.pool) for p in pairs}
     if "joint" in cfg.methods:
         jobs += [
             MultiTaskJob(data, "joint", "NENO", p, neno[p.key], (C,), cfg.tol, cfg.max_iter, splits)
@@ -193,12 +218,22 @@ def run_study(
             for g in cfg.grid_shared
             if neno[p.key]
         ]
+    if "boosted" in cfg.methods:
+        jobs += [
+            BoostedJob(data, "NENO", p, neno[p.key], g, cfg.seed, splits)
+            for p in pairs
+            for g in cfg.grid_boosted
+            if neno[p.key]
+        ]
     t0 = time.perf_counter()
     out = _run_jobs(jobs, workers, progress, "training (grid)")
     res.timings["training_grid_s"] = time.perf_counter() - t0
 
-    def indep_scores(C: float, group: str, voters: tuple[Pair, ...], t: Pair, split: str) -> np.ndarray:
-        return np.mean([out[("independent", q.key)][(C, group)]["scores"][(t.key, split)] for q in voters], axis=0)
+    def indep_scores(
+        C: float, group: str, voters: tuple[Pair, ...], t: Pair, split: str, voting: str = "standardised"
+    ) -> np.ndarray:
+        each = [out[("independent", q.key)][(C, group)]["scores"][(t.key, split)] for q in voters]
+        return vote(np.stack(each, axis=1), voting)
 
     def train_metric_indep(C: float, t: Pair):
         if not neno[t.key] or not train_valid[t.key].any():
@@ -209,7 +244,8 @@ def run_study(
         def f(g, t: Pair):
             if not neno[t.key] or not train_valid[t.key].any():
                 return None
-            return _metrics(out[(method, "NENO", t.key, tuple(g))]["scores"]["train"], train_valid[t.key])
+            hk = g if method == "boosted" else tuple(g)
+            return _metrics(out[(method, "NENO", t.key, hk)]["scores"]["train"], train_valid[t.key])
 
         return f
 
@@ -217,6 +253,7 @@ def run_study(
         "independent": (list(cfg.grid_C), train_metric_indep),
         "joint": ([(C,) for C in cfg.grid_C], train_metric_multi("joint")),
         "shared": ([tuple(g) for g in cfg.grid_shared], train_metric_multi("shared")),
+        "boosted": (list(cfg.grid_boosted), train_metric_multi("boosted")),
     }
     chosen = {}
     for m in (m for m in grids if m in cfg.methods):
@@ -241,6 +278,25 @@ def run_study(
                     hyper={"C": C_ind},
                     voting=bool(voters) and t not in voters,
                 )
+                if voters and t not in voters:  # the paper's literal rule, beside
+                    record(
+                        t,
+                        s,
+                        "independent-raw",
+                        "all",
+                        indep_scores(C_ind, "all", voters, t, "test", "raw"),
+                        train_pairs=[q.key for q in voters],
+                        hyper={"C": C_ind},
+                        voting=True,
+                    )
+                if s == "NENO" and cfg.diagnostics and voters:
+                    oracle = preferred_tilt_oracle_scores(
+                        sc,
+                        cached_split(data, t, "train").candidates.orientation_index,
+                        train_valid[t.key],
+                        test[t.key].candidates.orientation_index,
+                    )
+                    record(t, s, "oracle-tilt", "all", oracle, train_pairs=[q.key for q in voters])
         if cfg.table2 and "SESO" in cfg.scenarios:
             for group in (g for g in FEATURE_GROUPS if g != "all"):
                 for t in pairs:
@@ -304,6 +360,45 @@ def run_study(
                     hyper=hyper,
                     solver=r["solver"] if r else None,
                     voting=bool(voters) and t not in voters,
+                )
+                if r and "test_raw" in r["scores"]:
+                    record(
+                        t,
+                        s,
+                        "shared-raw",
+                        "all",
+                        r["scores"]["test_raw"],
+                        train_pairs=[q.key for q in voters],
+                        hyper=hyper,
+                        voting=True,
+                    )
+    if "boosted" in cfg.methods:
+        g_b = chosen["boosted"]
+        jobs3 = [
+            BoostedJob(data, s, t, training_pairs(s, t, cfg.pool), g_b, cfg.seed)
+            for s in cfg.scenarios
+            if s != "NENO"
+            for t in pairs
+            if training_pairs(s, t, cfg.pool)
+        ]
+        t0 = time.perf_counter()
+        out |= _run_jobs(jobs3, workers, progress, "training (boosted, other scenarios)")
+        res.timings["training_boosted_other_s"] = time.perf_counter() - t0
+        res.timings["boosted_neno_cpu_s"] = float(
+            sum(out[("boosted", "NENO", t.key, g_b)]["solver"]["time_s"] for t in pairs if neno[t.key])
+        )
+        for s in cfg.scenarios:
+            for t in pairs:
+                voters = training_pairs(s, t, cfg.pool)
+                r = out.get(("boosted", s, t.key, g_b)) if voters else None
+                record(
+                    t,
+                    s,
+                    "boosted",
+                    "all",
+                    r["scores"]["test"] if r else None,
+                    train_pairs=[q.key for q in voters],
+                    hyper=g_b.to_json(),
                 )
     res.timings["total_s"] = time.perf_counter() - t_start
     return res

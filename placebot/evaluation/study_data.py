@@ -57,6 +57,8 @@ def load_split(data: str | Path, pair: Pair, split: str) -> SplitData:
                 orientation_index=z["orientation_index"],
                 object_points=z["object_points"].astype(np.float64),
                 area_points=z["area_points"].astype(np.float64),
+                object_name=pair.object,
+                supported=z["supported"].astype(bool) if "supported" in z.files else None,
             )
             return SplitData(
                 features=z["features"],

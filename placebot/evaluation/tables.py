@@ -20,8 +20,22 @@ COLUMNS: tuple[tuple[str, str | None], ...] = (
     ("shared", "SENO"),
     ("shared", "NESO"),
     ("joint", "NENO"),
+    ("boosted", "SESO"),
+    ("boosted", "SENO"),
+    ("boosted", "NESO"),
+    ("boosted", "NENO"),
+    ("independent-raw", "NENO"),
+    ("shared-raw", "NENO"),
+    ("orientation-prior", "NENO"),
+    ("oracle-tilt", "NENO"),
 )
-"""Table IV's columns (the paper's eight, then ours: shared sparsity in the other scenarios, joint)."""
+"""Table IV's columns (the paper's eight, then ours: shared sparsity in the other scenarios, joint,
+boosted trees in all four, voting by the paper's raw mean, and the two diagnostics)."""
+
+LEARNED_COLUMNS: tuple[tuple[str, str], ...] = tuple(
+    (m, s) for m, s in COLUMNS if s is not None and m in ("independent", "shared", "joint", "boosted")
+)
+DIAGNOSTIC_METHODS: tuple[str, ...] = ("orientation-prior", "oracle-tilt")
 
 
 def column_name(method: str, scenario: str | None) -> str:
@@ -78,4 +92,12 @@ def orderings(records: list[dict]) -> list[tuple[str, bool | None]]:
     cmp("independent: SENO >= NESO (Pre@5)", avg("independent", "SENO"), avg("independent", "NESO"))
     cmp("NENO: shared >= independent (Pre@5)", avg("shared", "NENO"), avg("independent", "NENO"))
     cmp("NENO: independent >= joint (Pre@5)", avg("independent", "NENO"), avg("joint", "NENO"))
+    # issue 16's goals: every transfer scenario of a method better than chance and both heuristics
+    for m in ("independent", "shared", "boosted"):
+        cols = [avg(m, s) for s in ("SENO", "NESO", "NENO")]
+        if not all(h[2] for h in heur) or not all(c[2] for c in cols):
+            checks.append((f"{m}: SENO, NESO and NENO each beat chance and both heuristics on R0 and Pre@5", None))
+            continue
+        ok = all(c[1] > max(h[1] for h in heur) and c[0] < min(h[0] for h in heur) for c in cols)
+        checks.append((f"{m}: SENO, NESO and NENO each beat chance and both heuristics on R0 and Pre@5", bool(ok)))
     return checks

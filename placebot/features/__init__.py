@@ -1,8 +1,8 @@
 """The paper's 120 placement features (section Features), vectorized over candidates.
 
 ``featurize(object_points, area_points, T_area_object)`` returns (N,120) float32. The points
-are surface samples (``point_clouds``: 1000 on the object in its model frame, 5000 on the area
-in its frame, uniform by area, seeded); everything is measured in the area frame, z up.
+are surface samples (``point_clouds``: 3 points per cm^2 on the object in its model frame and
+on the area in its frame, uniform by area, seeded; a fixed density, as a camera sees surfaces); everything is measured in the area frame, z up.
 
 Index map:
 
@@ -26,7 +26,7 @@ Choices the paper leaves open:
   (the point the candidate generator puts at the drawn location).
 - **Vertical distance** c_i: from object point i down to the highest area point at most one
   grid cell (1 cm) away horizontally and not above it; where there is none, down to the
-  area's lowest point. k = 20 (2 % of the object's points).
+  area's lowest point. k = 20.
 - **Caging zones**: the object's box in the area frame scaled by 1.6 about its centre, the
   middle third of each axis the box scaled by 1.05; i indexes z, j indexes x (0 is -x), k
   indexes y. Side distances follow the paper's formula over all object points, so

@@ -33,9 +33,12 @@ OBJECT_CLUSTER = 16
 
 
 def point_clouds(obj: Shape, area: Shape, config: FeatureConfig, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """Seeded surface samples: object points (M,3) in its model frame, area points (P,3)."""
+    """Seeded surface samples at the configured density (``FeatureConfig.point_count``): object
+    points (M,3) in its model frame, area points (P,3)."""
     ss = np.random.SeedSequence(int(seed) & 0xFFFFFFFF).generate_state(2)
-    return obj.sample_surface(config.object_points, int(ss[0])), area.sample_surface(config.area_points, int(ss[1]))
+    n_obj = config.point_count(obj.surface.area, "object")
+    n_area = config.point_count(area.surface.area, "area")
+    return obj.sample_surface(n_obj, int(ss[0])), area.sample_surface(n_area, int(ss[1]))
 
 
 def _check(name: str, a: np.ndarray, shape_tail: tuple[int, ...]) -> np.ndarray:

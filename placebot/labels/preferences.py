@@ -129,7 +129,9 @@ for _rack in RACKS:
                 _o, _rack, (Axis("down", 60.0),), f"a {_o} goes upside down, or opening-down slanted, in a rack"
             )
         )
-_rules.append(PreferenceRule("plate", "flat", (Axis("up", 15.0),), "a plate lies flat, face up, on a table"))
+# either face, as the paper's "flat on a table" and the disc's rule: a plate lying face-down is
+# stable and tidy (spec, Clarifications)
+_rules.append(PreferenceRule("plate", "flat", (Axis("vertical", 15.0),), "a plate lies flat on a table, either face"))
 for _o in ("mug", "martini", "bowl"):
     _rules.append(PreferenceRule(_o, "flat", (Axis("up", 15.0),), f"a {_o} stands upright on a table"))
 for _o in LONG_THIN:

@@ -1,6 +1,12 @@
 """A trained placement model: per-task weights, the scaling, and how it was made; scores
-placements of a training task with that task's model and of any other pair by voting (the
-mean of all task models' scores, paper: Learning Algorithm)."""
+placements of a training task with that task's model and of any other pair by voting (paper:
+Learning Algorithm: the mean of all task models' scores).
+
+Voting (spec, Clarifications): task models trained and scaled independently give margins on
+different scales (on a new pair their spreads differ by a factor of up to 60), so a raw mean
+is decided by a few of them. By default each task model's scores are standardised over the
+candidates being ranked (zero mean, unit deviation) before they are averaged
+(``voting="standardised"``); ``voting="raw"`` is the paper's literal mean."""
 
 from __future__ import annotations
 
@@ -20,6 +26,23 @@ from placebot.learning.scaling import Standardizer
 MODEL_MAGIC = "placebot-model"
 MODEL_FORMAT = 1
 METHODS: tuple[str, ...] = ("joint", "independent", "shared")
+VOTING: tuple[str, ...] = ("standardised", "raw")
+
+
+def vote(task_scores: np.ndarray, voting: str = "standardised") -> np.ndarray:
+    """The vote (N,) of r task models' scores (N,r) over N candidates: the mean of each
+    model's scores standardised over the candidates (``"standardised"``; a model whose scores
+    are all equal contributes zeros), or their raw mean (``"raw"``, the paper's rule)."""
+    S = np.asarray(task_scores, dtype=np.float64)
+    if S.ndim != 2:
+        raise LearningError(f"task scores must have shape (N, r), got {S.shape}")
+    if voting not in VOTING:
+        raise LearningError(f"unknown voting {voting!r}; valid: {choices(VOTING)}")
+    if voting == "raw":
+        return S.mean(axis=1)
+    sd = S.std(axis=0)
+    Z = (S - S.mean(axis=0)) / np.where(sd > 1e-12, sd, 1.0)
+    return Z.mean(axis=1)
 
 
 @dataclass(frozen=True)
@@ -40,24 +63,28 @@ class PlacementModel:
     B: np.ndarray | None = None
     selection: dict[str, Any] = field(default_factory=dict)
     """How the hyper-parameters were chosen (grid, rule, training-split scores), if they were."""
+    voting: str = "standardised"
+    """How task models' scores are combined for a pair that is not a task (:func:`vote`)."""
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise LearningError(f"unknown method {self.method!r}; valid: {choices(METHODS)}")
+        if self.voting not in VOTING:
+            raise LearningError(f"unknown voting {self.voting!r}; valid: {choices(VOTING)}")
         rows = 1 if self.method == "joint" else len(self.tasks)
         if self.W.shape != (rows, len(self.scaler.mean)) or self.b.shape != (rows,):
             raise LearningError(f"weights {self.W.shape} and biases {self.b.shape} do not fit {rows} task models")
 
     def scores(self, features: np.ndarray, pair: str | None = None) -> np.ndarray:
         """Scores (N,) of placements with features (N,120): the pair's own model when it is a
-        training task, else the mean of every task model's score (voting)."""
+        training task, else the vote of every task model (:func:`vote`, ``self.voting``)."""
         X = self.scaler.transform(features)
         if self.method == "joint":
             return X @ self.W[0] + self.b[0]
         if pair is not None and pair in self.tasks:
             i = self.tasks.index(pair)
             return X @ self.W[i] + self.b[i]
-        return (X @ self.W.T + self.b).mean(axis=1)
+        return vote(X @ self.W.T + self.b, self.voting)
 
     def save(self, path: str | Path) -> Path:
         """Write the model atomically as a ``.npz`` file."""
@@ -71,6 +98,7 @@ class PlacementModel:
             "hyper": self.hyper,
             "solver": self.solver,
             "selection": self.selection,
+            "voting": self.voting,
         }
         arrays = {"W": self.W, "b": self.b, "scale_mean": self.scaler.mean, "scale_scale": self.scaler.scale}
         if self.S is not None and self.B is not None:
@@ -116,4 +144,5 @@ def load_model(path: str | Path, feature_version: int | None = None) -> Placemen
         S=arrays.get("S"),
         B=arrays.get("B"),
         selection=meta.get("selection", {}),
+        voting=meta.get("voting", "raw"),  # models written before voting was standardised
     )

@@ -21,6 +21,10 @@ Defaults and why:
   its centre 2.6 cm and turns it 12-18 degrees; one that falls or topples moves far more.)
 - A placement that already moved ``abort_factor`` times a tolerance is unstable; its
   simulation stops there.
+- Settling (spec, Clarifications): a placement still moving at ``max_time_s`` has not come to
+  rest and, with ``require_settled`` (the default), is unstable, wherever it stands then. The
+  cap is 5 s, as long as the simulated cell watches a released object: a candy cane turning
+  slowly about the hook's rod, 3-17 degrees at 3 s and 15-23 at 10 s, is no placement (bench/settling.py).
 - Small perturbations (paper, Features: "even better to be able to stand small
   perturbations"): a placement stable after a release at rest is released once more with a
   nudge, ``perturb_speed_m_s`` (5 mm/s) sideways, and ``perturb_second_after_s`` (0.25 s) later
@@ -82,7 +86,7 @@ class StabilityConfig:
     """How a placement is simulated and judged stable."""
 
     physics: PhysicsConfig = field(default_factory=PhysicsConfig)
-    max_time_s: float = 3.0
+    max_time_s: float = 5.0
     min_time_s: float = 0.3
     settle_window_s: float = 0.25
     check_every_steps: int = 4
@@ -95,6 +99,7 @@ class StabilityConfig:
     perturb: bool = True
     perturb_speed_m_s: float = 0.005
     perturb_second_after_s: float = 0.25
+    require_settled: bool = True
 
     def __post_init__(self) -> None:
         check_positive(
@@ -115,8 +120,9 @@ class StabilityConfig:
                 f"({self.min_time_s}) must not exceed max_time_s ({self.max_time_s})"
             )
         check_nonnegative(self, "perturb_speed_m_s", error=PhysicsConfigError)
-        if not isinstance(self.perturb, bool):
-            raise PhysicsConfigError(f"StabilityConfig.perturb must be true or false, got {self.perturb!r}")
+        for name in ("perturb", "require_settled"):
+            if not isinstance(getattr(self, name), bool):
+                raise PhysicsConfigError(f"StabilityConfig.{name} must be true or false, got {getattr(self, name)!r}")
         if self.min_time_s > self.max_time_s:
             raise PhysicsConfigError(
                 f"StabilityConfig.min_time_s ({self.min_time_s}) must not exceed max_time_s ({self.max_time_s})"

@@ -2,7 +2,8 @@
 
 The object is released at rest at ``T_area_object`` above the static area, under gravity,
 and stepped until its kinetic energy settles or a time cap; the placement is stable when the
-rest pose is close to the initial pose (thresholds in :class:`StabilityConfig`).
+rest pose is close to the initial pose (thresholds in :class:`StabilityConfig`); one still
+moving at the cap is unstable (``require_settled``).
 
 Placements are simulated in batches: ``batch_size`` copies of the object share one world with
 the area, and collision filtering lets each copy touch only the area, never another copy; each
@@ -221,7 +222,9 @@ def _simulate_pass(
                     trans[i] = t_err
                     rot[i] = r_err
                     settled[i] = done_settled
-                    stable[i] = (not aborted) and t_err <= cfg.translation_tol_m and r_err <= rot_tol
+                    # one still moving at the cap has not come to rest: not a placement
+                    at_rest = done_settled or not cfg.require_settled
+                    stable[i] = at_rest and (not aborted) and t_err <= cfg.translation_tol_m and r_err <= rot_tol
                     sim_time[i] = slot_checks[s] * check_dt
                     finished += 1
                     load(s)
