@@ -69,7 +69,7 @@ import time
 from placebot.features import FeatureConfig, featurize, point_clouds
 from placebot.geometry.transforms import make_pose
 from placebot.shapes.registry import get_shape
-cfg = FeatureConfig()
+cfg = FeatureConfig(object_points=1000, area_points=5000)  # the configuration BENCHMARKS.md reports
 op, ap = point_clouds(get_shape("mug", "object"), get_shape("flat", "area"), cfg, seed=0)
 t = time.perf_counter()
 featurize(op, ap, make_pose(t=[0.0, 0.0, 0.05]), cfg)
@@ -94,7 +94,7 @@ def main() -> int:
     ap.add_argument("--repeats", type=int, default=5, help="runs of the fast path per pair (median)")
     ap.add_argument("--reference-repeats", type=int, default=3, help="runs of the reference per pair (median)")
     args = ap.parse_args()
-    cfg = FeatureConfig()
+    cfg = FeatureConfig(object_points=1000, area_points=5000)  # the configuration BENCHMARKS.md reports
     jit_cold_s, jit_warm_s = first_call_s()
     print(
         f"  first featurize call: {jit_cold_s:.2f} s with an empty numba cache, {jit_warm_s:.2f} s cached",

@@ -43,8 +43,10 @@ def test_boosted_errors():
         BoostedHyper(balance="none")
     with pytest.raises(LearningError, match="BoostedHyper.max_iter must be a positive integer, got 0"):
         BoostedHyper(max_iter=0)
-    with pytest.raises(LearningError, match="need both valid and other placements"):
-        train_boosted({"a:b": (np.zeros((5, 2)), np.zeros(5, bool))})
+    # a task without a valid placement: every placement scores the same
+    assert np.array_equal(
+        train_boosted({"a:b": (np.zeros((5, 2)), np.zeros(5, bool))}).scores(np.ones((3, 2))), [-1.0] * 3
+    )
     m = train_boosted(_interaction_tasks(np.random.default_rng(0), 50), BoostedHyper(max_iter=5))
     with pytest.raises(LearningError, match=r"features have shape \(3, 2\); this model expects \(n, 4\)"):
         m.scores(np.zeros((3, 2)))

@@ -55,7 +55,6 @@ class StudyConfig:
     grid_boosted: tuple[BoostedHyper, ...] = (
         BoostedHyper(learning_rate=0.1, max_leaf_nodes=15, max_iter=150, balance="class"),
         BoostedHyper(learning_rate=0.1, max_leaf_nodes=15, max_iter=150, balance="task"),
-        BoostedHyper(learning_rate=0.05, max_leaf_nodes=31, max_iter=300, min_samples_leaf=50, balance="class"),
     )
     """Gradient-boosted trees (``placebot.learning.boosted``)."""
     tol: float = 1e-3

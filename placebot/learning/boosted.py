@@ -83,9 +83,15 @@ class BoostedModel:
     tasks: tuple[str, ...]
     hyper: BoostedHyper
     estimator: Any
+    constant: float | None = None
+    """The score of every placement when the training labels held one class only."""
 
     def scores(self, features: np.ndarray, pair: str | None = None) -> np.ndarray:
         X = np.asarray(features, dtype=np.float64)
+        if self.estimator is None:
+            if X.ndim != 2:
+                raise LearningError(f"features have shape {X.shape}; expected (n, p)")
+            return np.full(len(X), float(self.constant))
         if X.ndim != 2 or X.shape[1] != self.estimator.n_features_in_:
             raise LearningError(
                 f"features have shape {X.shape}; this model expects (n, {self.estimator.n_features_in_})"
@@ -105,7 +111,9 @@ def train_boosted(
     ys = [np.asarray(tasks[t][1], dtype=bool) for t in names]
     y = np.concatenate(ys)
     if not y.any() or y.all():
-        raise LearningError("the training tasks need both valid and other placements")
+        # one class only (a task without a valid placement, trained alone): every placement
+        # scores the same, as an SVM's bias-only model would
+        return BoostedModel(tasks=names, hyper=h, estimator=None, constant=1.0 if y.all() else -1.0)
     w = np.concatenate(task_weights(ys, h.balance))
     # one thread per process: the study runs one training per core
     os.environ.setdefault("OMP_NUM_THREADS", "1")
