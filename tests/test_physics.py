@@ -1,5 +1,3 @@
-import dataclasses
-
 import numpy as np
 import pytest
 
@@ -81,7 +79,7 @@ def test_a_placement_still_moving_at_the_cap_is_unstable(test_box, flat):
     r = simulate_placements(test_box, flat, pose, cfg)
     assert not r.settled[0] and not r.stable[0]
     assert r.translation_m[0] < 0.5  # within the tolerance: only the settling rule says no
-    judged_where_it_stands = simulate_placements(test_box, flat, pose, dataclasses.replace(cfg, require_settled=False))
+    judged_where_it_stands = simulate_placements(test_box, flat, pose, cfg.replace(require_settled=False))
     assert judged_where_it_stands.stable[0]
     assert StabilityConfig().max_time_s == 5.0 and StabilityConfig().require_settled
     with pytest.raises(PhysicsConfigError, match="StabilityConfig.require_settled must be true or false, got 1"):
@@ -100,9 +98,13 @@ def test_bad_placements_are_rejected(test_box, flat):
 def test_config_validation():
     with pytest.raises(PhysicsConfigError, match="PhysicsConfig.friction must be a finite number >= 0, got -0.1"):
         PhysicsConfig(friction=-0.1)
-    with pytest.raises(PhysicsConfigError, match="time_step_s 0.05 s is too coarse"):
+    with pytest.raises(
+        PhysicsConfigError, match=r"^PhysicsConfig.time_step_s must be a finite number in \(0, 0.01\] \[s\], got 0.05$"
+    ):
         PhysicsConfig(time_step_s=0.05)
-    with pytest.raises(PhysicsConfigError, match="StabilityConfig.translation_tol_m must be a positive finite number"):
+    with pytest.raises(
+        PhysicsConfigError, match=r"StabilityConfig.translation_tol_m must be a finite number > 0 \[m\], got nan"
+    ):
         StabilityConfig(translation_tol_m=float("nan"))
     with pytest.raises(PhysicsConfigError, match="min_time_s"):
         StabilityConfig(min_time_s=5.0, max_time_s=1.0)

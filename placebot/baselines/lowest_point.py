@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from placebot.baselines.base import Baseline, CandidateSet, register
+from placebot.baselines.base import Baseline, CandidateSet
 
 
 def placing_points(cands: CandidateSet) -> np.ndarray:
@@ -34,6 +34,3 @@ class LowestPoint(Baseline):
         # every supported candidate before every unsupported one, each group lowest first
         span = float(np.ptp(z)) + 1.0
         return -z + span * np.asarray(cands.supported, dtype=bool)
-
-
-register(LowestPoint())
