@@ -6,8 +6,8 @@
   model. (It has seen the other pairs too; the paper's SESO saw only the pair.)
 - **NENO**: a shared-sparsity model trained at run time on the training splits of the test
   pair's NENO pairs (neither its object nor its area) of a built dataset, with the
-  hyper-parameters leave-one-task-out chose in ``placebot evaluate`` (C = 0.1,
-  lambda_S = 0.1, lambda_B = 1) and tolerance 1e-3; saved as ``OUT/models/neno__<pair>.npz``.
+  hyper-parameters leave-one-task-out chose in ``placebot evaluate`` (C = 1,
+  lambda_S = 1, lambda_B = 10; 2026-12-17) and tolerance 1e-3; saved as ``OUT/models/neno__<pair>.npz``.
 """
 
 from __future__ import annotations
@@ -22,7 +22,7 @@ from placebot.service.config import SHIPPED_MODEL
 log = logging.getLogger(__name__)
 
 MODEL_KINDS: tuple[str, ...] = ("seso", "neno")
-NENO_HYPER: dict[str, float] = {"C": 0.1, "lam_s": 0.1, "lam_b": 1.0}
+NENO_HYPER: dict[str, float] = {"C": 1.0, "lam_s": 1.0, "lam_b": 10.0}
 NENO_TOL = 1e-3
 
 
