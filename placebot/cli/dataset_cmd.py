@@ -57,11 +57,10 @@ class DatasetCommand(Command):
             if args.files:
                 for name, d in files.items():
                     print(f"  {name} {d}")
-            for kind, names in (
-                ("object", sorted({p.object for p in STUDY_PAIRS})),
-                ("area", sorted({p.area for p in STUDY_PAIRS})),
-            ):
-                print(f"{kind} surfaces: " + ", ".join(f"{n} {surface_digest(get_shape(n, kind))}" for n in names))
+            objects = sorted({p.object for p in STUDY_PAIRS})
+            areas = sorted({p.area for p in STUDY_PAIRS})
+            print("object surfaces: " + ", ".join(f"{n} {surface_digest(get_shape(n, 'object'))}" for n in objects))
+            print("area surfaces: " + ", ".join(f"{n} {surface_digest(get_shape(n, 'area'))}" for n in areas))
             return 0
         if args.dataset_cmd == "show":
             from pathlib import Path

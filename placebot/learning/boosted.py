@@ -91,7 +91,7 @@ class BoostedModel:
         if self.estimator is None:
             if X.ndim != 2:
                 raise LearningError(f"features have shape {X.shape}; expected (n, p)")
-            return np.full(len(X), float(self.constant))
+            return np.full(len(X), 0.0 if self.constant is None else float(self.constant))
         if X.ndim != 2 or X.shape[1] != self.estimator.n_features_in_:
             raise LearningError(
                 f"features have shape {X.shape}; this model expects (n, {self.estimator.n_features_in_})"
