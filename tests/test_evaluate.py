@@ -10,6 +10,7 @@ from placebot.cli.main import main
 from placebot.dataset.build import build_dataset
 from placebot.dataset.label import LabelSettings
 from placebot.dataset.pairs import parse_pairs
+from placebot.evaluation.config import StudyConfig
 from placebot.evaluation.report import recompute
 
 POOL = "plate:rack-1,mug:rack-1,plate:flat,mug:flat"
@@ -186,4 +187,4 @@ def test_train_select_chooses_on_training_splits_only(small_data, tmp_path):
     sel = m.selection
     assert sel["rule"].startswith("leave-one-task-out (NENO) on training splits")
     assert [m.hyper["C"], m.hyper["lam_s"], m.hyper["lam_b"]] == list(sel["chosen"])
-    assert len(sel["grid"]) == 6 and all(g["held_out"] >= 1 for g in sel["grid"])
+    assert len(sel["grid"]) == len(StudyConfig().grid_shared) and all(g["held_out"] >= 1 for g in sel["grid"])
