@@ -69,7 +69,7 @@ class StabilityConfig(ConfigModel):
 
     config_error = PhysicsConfigError
 
-    world: PhysicsConfig = Field(default_factory=PhysicsConfig)  # type: ignore[arg-type]
+    world: PhysicsConfig = Field(default_factory=PhysicsConfig)
     max_time_s: Float = Field(5.0, gt=0)
     min_time_s: Float = Field(0.3, gt=0)
     settle_window_s: Float = Field(0.25, gt=0)

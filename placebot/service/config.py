@@ -388,7 +388,7 @@ class DaemonConfig(ConfigModel):
 
 
 SECTIONS: dict[str, type[ConfigModel]] = {
-    name: info.annotation  # type: ignore[misc]
+    name: info.annotation
     for name, info in DaemonConfig.model_fields.items()
     if isinstance(info.annotation, type) and issubclass(info.annotation, ConfigModel)
 }

@@ -4,7 +4,7 @@ docs/protocol.md: the error reply, the status on ``{prefix}/status`` and the sto
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -24,7 +24,10 @@ TIMING_KEYS: tuple[str, ...] = (
     "to_first_trajectory_s",
     "total_s",
 )
-ErrorCode = Literal[tuple(ERROR_CODES)]  # type: ignore[valid-type]
+if TYPE_CHECKING:
+    ErrorCode = str
+else:
+    ErrorCode = Literal[tuple(ERROR_CODES)]  # the documented codes, as an enum in the schema
 StatusState = Literal[STATUS_STATES]  # type: ignore[valid-type]
 Stage = Literal[STAGES]  # type: ignore[valid-type]
 
@@ -88,7 +91,7 @@ class Stop(_Message):
 
     model_config = ConfigDict(title="stop")
 
-    reason: str = Field(None, description="why (logged)")
+    reason: str = Field(None, description="why (logged)")  # type: ignore[assignment]  # optional, and no null in the schema
 
 
 TIMINGS_SCHEMA: dict[str, Any] = message_schema(Timings)

@@ -129,7 +129,7 @@ class PlaceConfig(ConfigModel):
         out: list[Direction] = []
         for d in (self.insertion_direction, *self.fallback_directions):
             if not any(np.allclose(d, e, atol=1e-9) for e in out):
-                out.append(d)
+                out.append((float(d[0]), float(d[1]), float(d[2])))
         return tuple(out)
 
     def release_widths_m(self, grasp_width_m: float, max_opening_m: float) -> tuple[float, ...]:
