@@ -42,6 +42,7 @@ import numpy as np
 from placebot.devices.arm import JointState
 from placebot.devices.gripper import GripperState
 from placebot.devices.trajectory import JointTrajectory
+from placebot.devices.trajectory_check import check_trajectory
 from placebot.errors import choices
 from placebot.geometry.errors import PoseError
 from placebot.geometry.primitives import box_between
@@ -67,7 +68,6 @@ from sim_backend.errors import CellError, CommandError
 from sim_backend.follower import StepTarget, TrajectoryFollower
 from sim_backend.gripper_model import GripperModel
 from sim_backend.judge import Outcome, SettleWatcher
-from sim_backend.trajectory_check import check_trajectory
 
 log = logging.getLogger(__name__)
 

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from placebot.devices.arm_protocol import NODE_ERROR_CODES
-from placebot.errors import PlacebotError, choices
+from placebot.devices.errors import CommandError as NodeCommandError
+from placebot.errors import PlacebotError
 
 
 class SimError(PlacebotError):
@@ -19,14 +19,5 @@ class CellError(SimError):
     not fit the gripper, PyBullet refusing a body)."""
 
 
-class CommandError(SimError):
-    """A command the arm node refuses, with its protocol error ``code`` (one of
-    :data:`placebot.devices.arm_protocol.NODE_ERROR_CODES`) and a message naming what was
-    wrong and what is accepted."""
-
-    def __init__(self, code: str, message: str) -> None:
-        if code not in NODE_ERROR_CODES:
-            raise SimError(f"unknown node error code {code!r}; valid: {choices(NODE_ERROR_CODES)}")
-        super().__init__(message)
-        self.code = code
-        self.message = message
+CommandError = NodeCommandError
+"""A command the arm node refuses (shared with the drivers: :class:`placebot.devices.errors.CommandError`)."""

@@ -39,21 +39,22 @@ from placebot.devices.arm_protocol import (
     encode_joint_state,
     node_error,
 )
+from placebot.devices.node_requests import (
+    parse_gripper_command,
+    parse_hold_request,
+    parse_trajectory_request,
+    peek_trajectory_id,
+)
+from placebot.devices.node_serving import Every, query_payload, reply, stop_reason
 from placebot.io.shutdown import ShutdownRequest
 from placebot.service.config import ZenohSettings
-from placebot.service.json_payload import PayloadError, dumps, loads
+from placebot.service.json_payload import dumps
 from placebot.service.zenoh_session import open_session
 from placebot.shapes.registry import get_shape
 from sim_backend.cell import SimCell, TrajectoryEvent
 from sim_backend.config import SimSetup
 from sim_backend.errors import CommandError, SimError
 from sim_backend.pacing import Pacer
-from sim_backend.requests import (
-    parse_gripper_command,
-    parse_hold_request,
-    parse_trajectory_request,
-    peek_trajectory_id,
-)
 
 log = logging.getLogger(__name__)
 
@@ -68,20 +69,6 @@ def build_cell(setup: SimSetup) -> SimCell:
     return SimCell(
         setup.sim, get_shape(setup.sim.object, "object"), get_shape(a.shape, "area"), a.T_base_area, area_name=a.name
     )
-
-
-class _Every:
-    """A wall-clock schedule: :meth:`due` is true once per ``period_s``."""
-
-    def __init__(self, rate_hz: float) -> None:
-        self.period_s = 1.0 / rate_hz
-        self._next = -float("inf")
-
-    def due(self, now: float) -> bool:
-        if now < self._next:
-            return False
-        self._next = max(self._next + self.period_s, now)
-        return True
 
 
 class SimNode:
@@ -148,8 +135,8 @@ class SimNode:
     def _sim_loop(self) -> None:
         assert self.cell is not None
         cell, s = self.cell, self.setup.sim
-        js_due, gr_due = _Every(s.joint_state_rate_hz), _Every(s.gripper_state_rate_hz)
-        st_due = _Every(s.status_rate_hz)
+        js_due, gr_due = Every(s.joint_state_rate_hz), Every(s.gripper_state_rate_hz)
+        st_due = Every(s.status_rate_hz)
         try:
             while not self._closing.is_set():
                 with self._lock:
@@ -204,19 +191,10 @@ class SimNode:
             msg["message"] = e.message
         self._put("status", msg)
 
-    @staticmethod
-    def _reply(query: Any, key: str, payload: dict) -> None:
-        try:
-            query.reply(key, dumps(payload))
-        except Exception as exc:
-            log.error("could not reply on %s: %s", key, exc)
-        finally:
-            query.drop()
+    _reply = staticmethod(reply)
 
     # --- Zenoh callbacks ----------------------------------------------------------------------
-    @staticmethod
-    def _payload(query: Any) -> bytes:
-        return query.payload.to_bytes() if query.payload is not None else b""
+    _payload = staticmethod(query_payload)
 
     def _on_trajectory(self, query: Any) -> None:
         key = self.keys.trajectory
@@ -298,13 +276,7 @@ class SimNode:
         self._answer(query, self.keys.sim_hold, "hold", handle)
 
     def _on_stop(self, sample: Any) -> None:
-        reason = f"stop on {self.keys.stop}"
-        try:
-            d = loads(sample.payload.to_bytes())
-            if isinstance(d, dict) and isinstance(d.get("reason"), str):
-                reason = d["reason"]
-        except (PayloadError, AttributeError):
-            pass  # any payload stops, even one that is not JSON
+        reason = stop_reason(sample, self.keys.stop)
         try:
             assert self.cell is not None
             with self._lock:

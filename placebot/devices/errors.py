@@ -39,3 +39,19 @@ class GripperError(DeviceError):
 
 class ArmProtocolError(ArmError):
     """An arm node sent a message that does not follow docs/protocol.md."""
+
+
+class CommandError(DeviceError):
+    """A command an arm node refuses, with its protocol error ``code`` (one of
+    :data:`placebot.devices.arm_protocol.NODE_ERROR_CODES`) and a message naming what was
+    wrong and what is accepted (raised by the node side: the simulated cell, the drivers)."""
+
+    def __init__(self, code: str, message: str) -> None:
+        from placebot.devices.arm_protocol import NODE_ERROR_CODES  # the protocol imports this module
+        from placebot.errors import choices
+
+        if code not in NODE_ERROR_CODES:
+            raise DeviceError(f"unknown node error code {code!r}; valid: {choices(NODE_ERROR_CODES)}")
+        super().__init__(message)
+        self.code = code
+        self.message = message

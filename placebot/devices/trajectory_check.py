@@ -9,9 +9,9 @@ import math
 
 import numpy as np
 
+from placebot.devices.errors import CommandError
 from placebot.devices.trajectory import JointTrajectory
 from placebot.motion.limits import LIMIT_TOLERANCE_RAD, JointLimits
-from sim_backend.errors import CommandError
 
 START_TOLERANCE_RAD = 1e-3
 """The first waypoint must be this close [rad], every joint, to the current joints."""

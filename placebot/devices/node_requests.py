@@ -1,4 +1,5 @@
-"""Parsing the arm node's requests (docs/protocol.md, "The arm node") into commands, or into a
+"""Parsing the arm node's requests (shared by every arm node: the simulated cell and the
+Viper s850 driver) (docs/protocol.md, "The arm node") into commands, or into a
 :class:`CommandError` with the protocol's code: ``bad_request`` when a payload does not follow
 its schema (not UTF-8 JSON, NaN or Infinity, a missing, unknown or mistyped field),
 ``bad_trajectory`` when the trajectory in it is malformed."""
@@ -9,11 +10,10 @@ import math
 from typing import Any
 
 from placebot.devices.arm_protocol import GRIPPER_COMMANDS, decode_trajectory_request
-from placebot.devices.errors import ArmProtocolError, TrajectoryFormatError
+from placebot.devices.errors import ArmProtocolError, CommandError, TrajectoryFormatError
 from placebot.devices.trajectory import JointTrajectory
 from placebot.errors import choices
 from placebot.service.json_payload import PayloadError, loads
-from sim_backend.errors import CommandError
 
 MAX_REQUEST_BYTES = 16 * 1024 * 1024
 """The longest request payload [bytes] (a trajectory of 100,000 waypoints fits)."""
