@@ -461,7 +461,8 @@ class Emulator:
         next_t = last = time.monotonic()
         next_beat = next_t
         while not self._closing.is_set():
-            next_t = max(next_t + c.feedback_period_s, time.monotonic())
+            next_t += c.feedback_period_s  # a late tick is made up for, up to 5 periods
+            next_t = max(next_t, time.monotonic() - 5 * c.feedback_period_s)
             now = time.monotonic()
             dt, last = min(0.1, max(1e-4, now - last)), now
             with self._lock:

@@ -71,6 +71,7 @@ class _Active:
     started: bool = False
     stop_reason: str = ""
     ended: bool = False
+    progress: float = 0.0
 
 
 class ViperNode:
@@ -239,8 +240,9 @@ class ViperNode:
                 gq, self._gripper_query = self._gripper_query, None
             grip = self.gripper.state()
             progress = None
-            if a is not None and a.started and a.traj_no == fb.traj_no and self._status_due.due(now):
-                progress = min(1.0, fb.point / max(1, a.n_points - 1))
+            if a is not None and a.started and a.traj_no == fb.traj_no:
+                a.progress = min(1.0, fb.point / max(1, a.n_points - 1))
+                progress = a.progress if self._status_due.due(now) else None
         self._put("joint_state", encode_joint_state(state))
         if progress is not None:
             self._status(a.tid, "executing", progress=progress)
@@ -266,11 +268,11 @@ class ViperNode:
             self._status(a.tid, "done", progress=1.0)
             log.info("trajectory %s done", a.tid)
         elif event == wire.EVENT_STOPPED:
-            self._status(a.tid, "stopped", a.stop_reason or "stopped by the controller")
+            self._status(a.tid, "stopped", a.stop_reason or "stopped by the controller", progress=a.progress)
             log.info("trajectory %s stopped: %s", a.tid, a.stop_reason)
         else:
             msg = f"the controller aborted the trajectory: {wire.fault_text(fault)}"
-            self._status(a.tid, "failed", msg)
+            self._status(a.tid, "failed", msg, progress=a.progress)
             log.error("trajectory %s failed: %s", a.tid, msg)
 
     def _fail_active(self, message: str) -> None:
