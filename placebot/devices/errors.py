@@ -55,3 +55,12 @@ class CommandError(DeviceError):
         super().__init__(message)
         self.code = code
         self.message = message
+
+
+class CameraError(DeviceError):
+    """The camera gave no frame in time, went away, or refused a capture."""
+
+
+class CameraProtocolError(CameraError):
+    """A camera payload does not follow the frame format of docs/protocol.md (truncated,
+    corrupt header, sizes that do not add up)."""
