@@ -152,6 +152,16 @@ class RunningNode:
     keys: ArmKeys
     proc: NodeProcess
     emulator: EmulatorProcess | None = None
+    commander: object = None
+
+    def drop_commander(self) -> None:
+        """The daemon goes away: its liveliness token is undeclared."""
+        self.commander.undeclare()
+        self.commander = None
+
+    def restore_commander(self) -> None:
+        if self.commander is None:
+            self.commander = self.sess.liveliness().declare_token(f"{self.keys.prefix}/daemon/alive")
 
     def __iter__(self):  # (sess, keys, proc), as the sim tests unpack it
         return iter((self.sess, self.keys, self.proc))
@@ -167,9 +177,9 @@ class RunningNode:
         return 0.01 if self.backend == "sim" else 0.06
 
 
-VIPER_TEST_LINK = "link_timeout_s = 1.0\ncontroller_heartbeat_timeout_s = 1.0\n"
-"""The link timeouts of the tests [s]: this shared 2-core machine stalls a process for 100 ms
-and more at times; the real cell's defaults (0.1 s) are the benchmark's (bench/viper.py)."""
+VIPER_TEST_LINK = "link_timeout_s = 2.0\ncontroller_heartbeat_timeout_s = 2.0\n"
+"""The link timeouts of the tests [s]: this shared 2-core machine stalls a process for a second
+and more at times (load 15 seen); the real cell's defaults (0.1 s) are the benchmark's (bench/viper.py)."""
 
 
 @contextlib.contextmanager
@@ -179,8 +189,8 @@ def running_node(tmp: Path, tag: str, backend: str = "sim", sim_lines: str = "",
     :class:`RunningNode` while it is alive; it must exit 0 when stopped."""
     port, prefix = free_port(), f"{tag}-{backend}-{os.getpid()}"
     sess = session(listen=[f"tcp/127.0.0.1:{port}"])
-    commander = sess.liveliness().declare_token(f"{prefix}/daemon/alive")
     emu = None
+    node = None
     try:
         if backend == "sim":
             cfg = write_config(tmp / "placebot.toml", port, prefix, sim_lines)
@@ -194,13 +204,16 @@ def running_node(tmp: Path, tag: str, backend: str = "sim", sim_lines: str = "",
             proc = NodeProcess(tmp, ["-m", "drivers.viper", "--config", str(cfg)])
         keys = ArmKeys(prefix, "arm")
         try:
+            node = RunningNode(backend, sess, keys, proc, emu)
+            node.restore_commander()
             wait_alive(sess, keys.alive, proc)
-            yield RunningNode(backend, sess, keys, proc, emu)
+            yield node
         finally:
             code = proc.stop()
         assert code == 0, proc.output()
     finally:
-        commander.undeclare()
+        if node is not None and node.commander is not None:
+            node.commander.undeclare()
         if emu is not None:
             emu.close()
         sess.close()

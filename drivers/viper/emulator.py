@@ -144,9 +144,9 @@ class Emulator:
     # --- fault injection -----------------------------------------------------------------------
     def drop_connection(self) -> None:
         """Close the PC's connection now (the controller halts, as eV+ does on a closed socket)."""
+        self._drop()
         with self._lock:
             self._halt("the PC connection was dropped", wire.FAULT_PC_LINK)
-        self._drop()
 
     def go_silent(self, duration_s: float) -> None:
         """A cut cable for ``duration_s`` [s]: nothing is sent or read (the controller's own
@@ -189,6 +189,11 @@ class Emulator:
         with self._lock:
             self._lose = int(count)
 
+    def stick_plates(self, stuck: bool = True) -> None:
+        """The plates do not move (no air, a jammed finger): gripper commands time out."""
+        with self._lock:
+            self.plates.stuck = bool(stuck)
+
     def set_object_width(self, width_m: float | None) -> None:
         """Put an object of ``width_m`` [m] between the plates (None: nothing)."""
         with self._lock:
@@ -208,13 +213,11 @@ class Emulator:
     def _send(self, msg_type: int, body: bytes = b"") -> None:
         with self._lock:
             conn = self._conn
-            if conn is None:
+            now = time.monotonic()
+            if conn is None or now < self._silent_until:  # a cut cable: nothing is sent, nothing lost
                 return
             self._send_seq += 1
             data = wire.encode_frame(msg_type, self._send_seq, body)
-            now = time.monotonic()
-            if now < self._silent_until:
-                return
             if self._lose > 0:
                 self._lose -= 1
                 return
@@ -464,7 +467,7 @@ class Emulator:
             next_t += c.feedback_period_s  # a late tick is made up for, up to 5 periods
             next_t = max(next_t, time.monotonic() - 5 * c.feedback_period_s)
             now = time.monotonic()
-            dt, last = min(0.1, max(1e-4, now - last)), now
+            dt, last = min(1.0, max(1e-4, now - last)), now
             with self._lock:
                 due = [a for t, a in self._pending if t <= now]
                 self._pending = [(t, a) for t, a in self._pending if t > now]
@@ -546,6 +549,7 @@ CONTROL_COMMANDS: tuple[str, ...] = (
     "delay_frames",
     "lose_frames",
     "set_object_width",
+    "stick_plates",
     "state",
 )
 

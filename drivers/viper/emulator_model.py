@@ -11,6 +11,9 @@ import numpy as np
 
 from drivers.viper import wire
 
+HOLD_DEG = 1e-3
+"""With no trajectory, joints this close [deg] to the command are held exactly at it."""
+
 
 @dataclass
 class Playback:
@@ -85,6 +88,8 @@ class ArmModel:
             self.q_cmd = self.playback.command()
         a = 1.0 - np.exp(-dt_s / self.lag_s) if self.lag_s > 0 else 1.0
         q_new = self.q + a * (self.q_cmd - self.q)
+        if self.playback is None and np.max(np.abs(self.q_cmd - q_new)) < HOLD_DEG:
+            q_new = self.q_cmd.copy()  # in position: the servo holds the commanded joints
         self.qd = (q_new - self.q) / dt_s
         self.q = q_new
 

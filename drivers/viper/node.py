@@ -55,9 +55,9 @@ from placebot.motion.robot_model import RobotModel
 
 log = logging.getLogger(__name__)
 
-LOST_STATUS_DELAY_S = 0.05
-"""After a lost link the token goes first; the trajectory's ``failed`` follows this late [s],
-so that the daemon sees the lost arm (``arm_lost``) rather than a failed step."""
+LOST_STATUS_DELAY_S = 0.5
+"""After a lost link the token goes first; the trajectory's ``failed`` follows this late [s]
+(from a thread of its own), so that the daemon sees the lost arm (``arm_lost``) first."""
 SOFT_FAULTS = frozenset({wire.FAULT_FOLLOWING, wire.FAULT_PC_LINK, wire.FAULT_SEQUENCE, wire.FAULT_UNDERRUN})
 
 
@@ -189,8 +189,9 @@ class ViperNode:
         if token is not None:
             token.undeclare()
         if active is not None and not active.ended:
-            time.sleep(LOST_STATUS_DELAY_S)
-            self._status(active.tid, "failed", f"the controller link was lost: {reason}")
+            threading.Timer(
+                LOST_STATUS_DELAY_S, self._status, (active.tid, "failed", f"the controller link was lost: {reason}")
+            ).start()
         if gq is not None:
             reply(gq, self.keys.gripper_command, node_error("fault", f"the controller link was lost: {reason}"))
 
