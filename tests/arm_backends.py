@@ -107,7 +107,8 @@ def tokens(sess, key: str) -> list[str]:
     return [str(r.ok.key_expr) for r in sess.liveliness().get(key, timeout=1.0) if r.ok is not None]
 
 
-def wait_alive(sess, key: str, node: NodeProcess, timeout_s: float = 60.0) -> None:
+def wait_alive(sess, key: str, node: NodeProcess, timeout_s: float = 180.0) -> None:
+    """Wait for the node's token (imports alone took 25 s at the load this shared machine sees)."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if node.proc.poll() is not None:

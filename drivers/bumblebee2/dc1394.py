@@ -109,8 +109,10 @@ def _declare(lib: ctypes.CDLL) -> None:
     lib.dc1394_camera_new.argtypes = [p, ctypes.c_uint64]
     lib.dc1394_camera_free.argtypes = [ctypes.POINTER(_Camera)]
     cam = ctypes.POINTER(_Camera)
-    lib.dc1394_get_control_register.argtypes = [cam, ctypes.c_uint64, ctypes.POINTER(ctypes.c_uint32)]
-    lib.dc1394_set_control_register.argtypes = [cam, ctypes.c_uint64, ctypes.c_uint32]
+    # the header's dc1394_get/set_control_register are inline wrappers of these
+    regs = ctypes.POINTER(ctypes.c_uint32)
+    lib.dc1394_get_control_registers.argtypes = [cam, ctypes.c_uint64, regs, ctypes.c_uint32]
+    lib.dc1394_set_control_registers.argtypes = [cam, ctypes.c_uint64, regs, ctypes.c_uint32]
     lib.dc1394_video_set_iso_speed.argtypes = [cam, ctypes.c_int]
     lib.dc1394_video_set_mode.argtypes = [cam, ctypes.c_int]
     lib.dc1394_format7_set_roi.argtypes = [cam, ctypes.c_int, ctypes.c_int] + [ctypes.c_int32] * 5
@@ -138,8 +140,14 @@ class Dc1394Source(FrameSource):
 
     def _register(self, offset: int) -> int:
         v = ctypes.c_uint32()
-        self._check(self._lib.dc1394_get_control_register(self._cam, offset, ctypes.byref(v)), f"read 0x{offset:x}")
+        self._check(self._lib.dc1394_get_control_registers(self._cam, offset, ctypes.byref(v), 1), f"read 0x{offset:x}")
         return v.value
+
+    def _set_register(self, offset: int, value: int) -> None:
+        v = ctypes.c_uint32(value)
+        self._check(
+            self._lib.dc1394_set_control_registers(self._cam, offset, ctypes.byref(v), 1), f"write 0x{offset:x}"
+        )
 
     def open(self) -> SourceInfo:
         lib = self._lib = load_library()
@@ -165,12 +173,7 @@ class Dc1394Source(FrameSource):
         c = self._cam.contents
         sensor = registers.decode_sensor_info(self._register(registers.SENSOR_BOARD_INFO))
         tile = registers.decode_bayer_tile(self._register(registers.BAYER_TILE_MAPPING)) if sensor.color else None
-        self._check(
-            lib.dc1394_set_control_register(
-                self._cam, registers.IMAGE_DATA_FORMAT, registers.image_data_format(self.first)
-            ),
-            "set IMAGE_DATA_FORMAT",
-        )
+        self._set_register(registers.IMAGE_DATA_FORMAT, registers.image_data_format(self.first))
         self._check(lib.dc1394_video_set_iso_speed(self._cam, ISO_SPEED_400), "video_set_iso_speed")
         self._check(lib.dc1394_video_set_mode(self._cam, VIDEO_MODE_FORMAT7_3), "video_set_mode FORMAT7_3")
         self._check(
