@@ -360,3 +360,32 @@ def test_an_unframeable_length_closes_the_connection(raw):
     while emu.state()["connected"] and time.monotonic() < deadline:
         time.sleep(0.02)
     assert not emu.state()["connected"]
+
+
+def test_the_bring_up_check_against_the_emulator(tmp_path):
+    import subprocess
+    import sys
+
+    from arm_backends import REPO
+
+    emu = EmulatorProcess(log_path=str(tmp_path / "emulator.log"))
+    cfg = tmp_path / "placebot.toml"
+    cfg.write_text(f'[viper]\ncontroller_host = "127.0.0.1"\ncontroller_port = {emu.port}\n')
+    argv = [sys.executable, "-m", "drivers.bringup_check", "--config", str(cfg)]
+    try:
+        r = subprocess.run(argv, cwd=REPO, capture_output=True, text=True, timeout=300)
+        lines = r.stdout.splitlines()
+        assert any(x.startswith("PASS  controller link: 127.0.0.1:") for x in lines), r.stdout
+        assert "PASS  controller limits: within the URDF's" in lines
+        assert "PASS  controller status: power on, e-stop out, auto mode, no fault" in lines
+        assert "PASS  gripper sensors: plates open (inputs 1001, 1002)" in lines
+        assert any(x.startswith("FAIL  camera: no IEEE-1394 camera found") for x in lines), r.stdout
+        assert r.returncode == sum(x.startswith("FAIL") for x in lines) >= 1
+        emu.call("press_estop")
+        r = subprocess.run([*argv, "--skip-camera"], cwd=REPO, capture_output=True, text=True, timeout=300)
+        assert (
+            "FAIL  controller status: high power is off; the e-stop is pressed; fault latched: the emergency stop is pressed"
+            in r.stdout.splitlines()
+        ), r.stdout
+    finally:
+        emu.close()

@@ -19,8 +19,9 @@ class ViperConfig(BaseModel):
     ``link_timeout_s``: nothing from the controller for this long is a lost link [s].
     ``heartbeat_period_s``: the node's HEARTBEAT period [s]; ``controller_heartbeat_timeout_s``
     is told to the controller in HELLO: it halts the arm when the PC is silent that long [s].
-    ``speed_scale`` in (0, 1]: the joint speed limits are scaled by it (0.1-0.25 for a first
-    run on a new cell, docs/hardware.md). ``require_commander``: refuse motion while the
+    ``speed_scale`` in (0, 1]: every trajectory is played this much slower along its path
+    (speeds x scale, accelerations x scale^2; 0.1-0.25 for the first runs on a new cell,
+    docs/hardware.md: raise ``arm.trajectory_margin_s`` to cover the longer motions). ``require_commander``: refuse motion while the
     daemon's liveliness token is absent (the dead-man's switch halts motion when it goes).
     ``urdf``: the robot description whose limits the controller's may only narrow (default:
     the shipped one)."""

@@ -154,9 +154,7 @@ class ViperNode:
             self._closing.wait(c.reconnect_period_s)
 
     def _linked(self, link: ControllerLink, info: wire.ControllerInfo) -> None:
-        limits = narrow_limits(
-            self.urdf_limits, info.lower_deg, info.upper_deg, info.velocity_deg_s, self.config.speed_scale
-        )
+        limits = narrow_limits(self.urdf_limits, info.lower_deg, info.upper_deg, info.velocity_deg_s)
         with self._lock:
             self.link, self.info, self.limits, self._fb = link, info, limits, None
         deadline = time.monotonic() + 1.0  # the first FEEDBACK, so that joint state flows first
@@ -359,7 +357,9 @@ class ViperNode:
     def _stream(self, link: ControllerLink, traj_no: int, traj: JointTrajectory, fb: wire.Feedback) -> int:
         """Send the trajectory to the controller; the number of its points."""
         assert self.info is not None
-        pts = np.degrees(resample(traj, self.info.period_s))
+        # speed_scale < 1 plays the trajectory slower along the same path: sampled every
+        # period x scale of its time, played one point per period
+        pts = np.degrees(resample(traj, self.info.period_s * self.config.speed_scale))
         if len(pts) > self.info.max_points:
             raise CommandError(
                 "bad_trajectory",
