@@ -219,7 +219,7 @@ def test_the_dead_mans_switch_stops_the_arm_when_the_daemon_goes(viper):
         viper.drop_commander()
         end = status.wait_for(lambda d: d["trajectory_id"] == "deadman" and d["state"] in ("done", "failed", "stopped"))
         assert end["state"] == "stopped"
-        assert end["message"] == f"dead-man's switch: the daemon's liveliness token {commander_key} went away"
+        assert end["message"] == f"dead-man's switch: the commander's liveliness token {commander_key} went away"
         assert len(emu.state()["stop_rx_s"]) > n_stops
         q = at_rest(emu)
         q_rad = current_joints(sess, keys)

@@ -19,8 +19,9 @@ Halts: a lost link (the socket closed, nothing from the controller for ``link_ti
 undeclares the token first (the daemon answers ``arm_lost``), closes the socket (the eV+
 program halts on it, and on the PC's silence after ``controller_heartbeat_timeout_s``), fails
 the running trajectory and reconnects every ``reconnect_period_s``. The daemon's liveliness
-token ``{prefix}/daemon/alive`` going away (the dead-man's switch) sends STOP: the trajectory
-ends ``stopped``. A controller fault (e-stop, a joint limit, a following error) ends it
+token ``{prefix}/daemon/alive`` going away, or its heartbeat stopping (the dead-man's switch,
+:class:`placebot.devices.commander_watch.CommanderWatch`), sends STOP: the trajectory ends
+``stopped``. A controller fault (e-stop, a joint limit, a following error) ends it
 ``failed`` with the fault's text; a bad frame from the controller (malformed, unknown type, a
 sequence gap: lost frames) sends STOP and fails it. Nothing moves again until a new request.
 """
@@ -34,7 +35,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import zenoh
 
 from drivers.node_settings import NodeZenoh, open_session
 from drivers.viper import wire
@@ -44,6 +44,7 @@ from drivers.viper.link import ControllerLink, LinkError
 from drivers.viper.streaming import narrow_limits, resample
 from placebot.devices.arm import JointState
 from placebot.devices.arm_protocol import ArmKeys, encode_gripper_state, encode_joint_state, node_error
+from placebot.devices.commander_watch import CommanderWatch
 from placebot.devices.errors import CommandError
 from placebot.devices.node_requests import parse_gripper_command, parse_trajectory_request, peek_trajectory_id
 from placebot.devices.node_serving import Every, dumps, query_payload, reply, stop_reason
@@ -90,6 +91,7 @@ class ViperNode:
         self._refusing = False
         self.session: Any = None
         self._pubs: dict[str, Any] = {}
+        self._watch: Any = None
         self._decls: list[Any] = []
         self._token: Any = None
         self.link: ControllerLink | None = None
@@ -97,7 +99,6 @@ class ViperNode:
         self._fb: wire.Feedback | None = None
         self._active: _Active | None = None
         self._traj_no = 0
-        self._commander = False
         self.gripper = GripperIO(config.gripper)
         self._gripper_query: Any = None
         self._status_due = Every(config.status_rate_hz)
@@ -118,8 +119,8 @@ class ViperNode:
             self.session.declare_queryable(k.trajectory, self._on_trajectory),
             self.session.declare_queryable(k.gripper_command, self._on_gripper),
             self.session.declare_subscriber(k.stop, self._on_stop),
-            self.session.liveliness().declare_subscriber(self.commander_key, self._on_commander, history=True),
         ]
+        self._watch = CommanderWatch(self.session, self.zenoh.prefix, self._on_commander_lost)
         self._connector.start()
         return self
 
@@ -318,7 +319,7 @@ class ViperNode:
             raise CommandError("fault", "the controller reports: the emergency stop is pressed")
         if not fb.status & wire.STATUS_POWER:
             raise CommandError("fault", "the controller reports: high power is off (enable it at the front panel)")
-        if self.config.require_commander and not self._commander:
+        if self.config.require_commander and not self._watch.commander_present():
             raise CommandError("fault", f"no commander: the daemon's liveliness token {self.commander_key} is absent")
         return fb, link, limits
 
@@ -386,18 +387,15 @@ class ViperNode:
                 self._active.stop_reason = reason
         log.warning("stop: %s", reason)
 
-    def _on_commander(self, sample: Any) -> None:
-        present = sample.kind == zenoh.SampleKind.PUT
+    def _on_commander_lost(self, reason: str) -> None:
+        """The dead-man's switch (:class:`placebot.devices.commander_watch.CommanderWatch`):
+        the daemon's token went away or its heartbeat stopped; STOP at once."""
+        self._send_stop(wire.STOP_COMMANDER_LOST)
         with self._lock:
-            was, self._commander = self._commander, present
             a = self._active
-            if not present and a is not None and not a.stop_reason:
-                a.stop_reason = f"dead-man's switch: the daemon's liveliness token {self.commander_key} went away"
-        if was and not present:
-            self._send_stop(wire.STOP_COMMANDER_LOST)
-            log.warning("dead-man's switch: the commander %s went away; halting", self.commander_key)
-        elif present and not was:
-            log.info("commander %s is alive", self.commander_key)
+            if a is not None and not a.stop_reason:
+                a.stop_reason = f"dead-man's switch: {reason}"
+        log.warning("dead-man's switch: %s; halting", reason)
 
     def _on_gripper(self, query: Any) -> None:
         key = self.keys.gripper_command
@@ -459,6 +457,8 @@ class ViperNode:
         if self.link is not None:
             self.link.close()
         self._connector.join(timeout=2.0)
+        if self._watch is not None:
+            self._watch.close()
         for d in self._decls + list(self._pubs.values()):
             try:
                 d.undeclare()
