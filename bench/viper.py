@@ -187,6 +187,17 @@ def lost_link(cell: Cell) -> tuple[float, float]:
 
 
 def tracking(cell: Cell) -> tuple[float, float]:
+    """(largest error during the move, error at its end) [rad]; tried up to 3 times when the
+    link is lost meanwhile (a loaded machine stalls the processes past the 100 ms timeouts)."""
+    for attempt in range(3):
+        try:
+            return _tracking(cell)
+        except Exception as exc:
+            print(f"tracking attempt {attempt + 1} failed: {exc}", flush=True)
+    return float("nan"), float("nan")
+
+
+def _tracking(cell: Cell) -> tuple[float, float]:
     cell.home()
     q = cell.arm.joint_state().position_rad
     t = traj(q, READY + MOVE)
@@ -219,8 +230,11 @@ def main() -> int:
             cell.start_move(0.2)
             moving_hz = rate(cell, 2.0)
             cell.wait_done()
+            print(f"joint state {idle_hz:.1f} Hz idle, {moving_hz:.1f} Hz moving", flush=True)
             stops = [stop_latency(cell) for _ in range(args.stops)]
+            print(f"stops [ms]: {[round(x, 2) for x in stops]}", flush=True)
             links = [lost_link(cell) for _ in range(args.links)]
+            print(f"lost links, halt and rest [ms]: {[(round(h, 1), round(r, 1)) for h, r in links]}", flush=True)
             track_max, track_end = tracking(cell)
         finally:
             cell.close()

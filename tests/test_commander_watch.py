@@ -14,8 +14,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from arm_backends import Collector, ask, current_joints, request, ruckig, sim_process, wait_alive, write_config
 from service_harness import free_port, session
-from test_sim_node import Collector, NodeProcess, ask, current_joints, request, ruckig, wait_alive, write_config
 
 from placebot.devices.arm_protocol import ArmKeys
 from placebot.devices.commander_watch import HEARTBEAT_TIMEOUT_S, CommanderKeys, CommanderWatch, Heartbeat
@@ -201,7 +201,7 @@ def test_the_simulated_cell_stops_when_its_commander_is_killed(tmp_path):
     commander = Commander(prefix, endpoint)
     cfg = write_config(tmp_path / "placebot.toml", port, prefix, "realtime_factor = 1.0\n")
     sess = session(listen=[own_endpoint])
-    node = NodeProcess(tmp_path, cfg, "--connect", endpoint, "--connect", own_endpoint)
+    node = sim_process(tmp_path, cfg, "--connect", endpoint, "--connect", own_endpoint)
     keys = ArmKeys(prefix, "arm")
     try:
         wait_alive(sess, keys.alive, node)
