@@ -216,6 +216,14 @@ def _tracking(cell: Cell) -> tuple[float, float]:
     return float(np.max(errs)), end_err
 
 
+def _nulls(x):
+    if isinstance(x, dict):
+        return {k: _nulls(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_nulls(v) for v in x]
+    return None if isinstance(x, float) and x != x else x
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--stops", type=int, default=10)
@@ -247,8 +255,8 @@ def main() -> int:
         "load_average_at_start": [round(x, 1) for x in load],
         "joint_state_hz": {"idle": round(idle_hz, 1), "moving": round(moving_hz, 1)},
         "stop_ms": {
-            "median": round(float(np.median(stops)), 2),
-            "max": round(float(np.max(stops)), 2),
+            "median": round(float(np.nanmedian(stops)), 2),
+            "max": round(float(np.nanmax(stops)), 2),
             "all": [round(x, 2) for x in stops],
         },
         "lost_link_halt_ms": {
@@ -280,8 +288,8 @@ def main() -> int:
     )
     print(f"stops not delivered: {res['stops_not_delivered']}; controller link losses: {losses} ({injected} injected)")
     print(res["machine"], res["date"], "load", res["load_average_at_start"])
-    if not args.no_save:
-        write_json_atomic(REPO / "bench" / "results" / "viper.json", res)
+    if not args.no_save:  # NaN (not measured: the link was down) is written as null
+        write_json_atomic(REPO / "bench" / "results" / "viper.json", _nulls(res))
     return 0
 
 
