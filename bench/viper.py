@@ -44,9 +44,9 @@ from placebot.devices.arm_protocol import ArmKeys
 from placebot.devices.trajectory import JointTrajectory
 from placebot.devices.zenoh_arm import ZenohArm
 from placebot.io.atomic import write_json_atomic
+from placebot.io.json_payload import dumps, loads
 from placebot.motion.limits_config import MotionLimits
 from placebot.motion.trajectory import joint_trajectory
-from placebot.service.json_payload import dumps, loads
 
 JOINTS = tuple(f"joint_{i}" for i in range(1, 7))
 READY = np.radians([0.0, -90.0, 180.0, 0.0, 90.0, 0.0])

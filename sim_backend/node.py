@@ -50,9 +50,9 @@ from placebot.devices.node_requests import (
     peek_trajectory_id,
 )
 from placebot.devices.node_serving import Every, query_payload, reply, stop_reason
+from placebot.io.json_payload import dumps
 from placebot.io.shutdown import ShutdownRequest
 from placebot.service.config import ZenohSettings
-from placebot.service.json_payload import dumps
 from placebot.service.zenoh_session import open_session
 from placebot.shapes.registry import get_shape
 from sim_backend.cell import SimCell, TrajectoryEvent

@@ -20,9 +20,9 @@ from service_harness import free_port, session
 from drivers.viper.emulator_control import EmulatorProcess
 from placebot.devices.arm_protocol import ArmKeys
 from placebot.devices.trajectory import JointTrajectory
+from placebot.io.json_payload import dumps, loads
 from placebot.motion.limits_config import MotionLimits
 from placebot.motion.trajectory import joint_trajectory
-from placebot.service.json_payload import dumps, loads
 
 REPO = Path(__file__).resolve().parents[1]
 JOINTS = [f"joint_{i}" for i in range(1, 7)]

@@ -33,7 +33,7 @@ from service_harness import free_port, session
 from drivers.viper.emulator_control import EmulatorProcess
 from placebot.devices.arm_protocol import ARM_SCHEMAS, ArmKeys
 from placebot.devices.zenoh_arm import ZenohArm
-from placebot.service.json_payload import dumps
+from placebot.io.json_payload import dumps
 
 pytestmark = pytest.mark.slow
 

@@ -193,7 +193,7 @@ def test_without_a_camera_the_node_exits_3_and_placebot_still_imports(tmp_path):
         timeout=120,
     )
     assert r.returncode == 3, r.stderr
-    assert r.stderr.startswith("error: no IEEE-1394 camera found"), r.stderr
+    assert r.stderr.splitlines()[-1].startswith("error: no IEEE-1394 camera found"), r.stderr
     r = subprocess.run(
         [
             sys.executable,

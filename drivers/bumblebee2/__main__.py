@@ -28,10 +28,13 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     from drivers.bumblebee2.node import Bumblebee2Node
+    from drivers.bumblebee2.source import FrameSource
 
+    source: FrameSource
     if config.source == "replay":
         from drivers.bumblebee2.replay import ReplaySource
 
+        assert config.replay_path is not None  # load_bumblebee2_config checks it
         source = ReplaySource(config.replay_path, config.stream_rate_hz)
     else:
         from drivers.bumblebee2.dc1394 import Dc1394Source

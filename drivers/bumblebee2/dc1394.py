@@ -115,7 +115,8 @@ def _declare(lib: ctypes.CDLL) -> None:
     lib.dc1394_set_control_registers.argtypes = [cam, ctypes.c_uint64, regs, ctypes.c_uint32]
     lib.dc1394_video_set_iso_speed.argtypes = [cam, ctypes.c_int]
     lib.dc1394_video_set_mode.argtypes = [cam, ctypes.c_int]
-    lib.dc1394_format7_set_roi.argtypes = [cam, ctypes.c_int, ctypes.c_int] + [ctypes.c_int32] * 5
+    i32 = ctypes.c_int32
+    lib.dc1394_format7_set_roi.argtypes = [cam, ctypes.c_int, ctypes.c_int, i32, i32, i32, i32, i32]
     lib.dc1394_capture_setup.argtypes = [cam, ctypes.c_uint32, ctypes.c_uint32]
     lib.dc1394_video_set_transmission.argtypes = [cam, ctypes.c_int]
     lib.dc1394_capture_dequeue.argtypes = [cam, ctypes.c_int, ctypes.POINTER(ctypes.POINTER(_Frame))]
@@ -139,11 +140,13 @@ class Dc1394Source(FrameSource):
             raise CaptureError(f"libdc1394 {call} failed with error {err}")
 
     def _register(self, offset: int) -> int:
+        assert self._lib is not None
         v = ctypes.c_uint32()
         self._check(self._lib.dc1394_get_control_registers(self._cam, offset, ctypes.byref(v), 1), f"read 0x{offset:x}")
         return v.value
 
     def _set_register(self, offset: int, value: int) -> None:
+        assert self._lib is not None
         v = ctypes.c_uint32(value)
         self._check(
             self._lib.dc1394_set_control_registers(self._cam, offset, ctypes.byref(v), 1), f"write 0x{offset:x}"
@@ -211,6 +214,7 @@ class Dc1394Source(FrameSource):
         return self.info
 
     def grab(self, timeout_s: float) -> RawFrame:
+        assert self._lib is not None, "the camera is not open"
         frame = ctypes.POINTER(_Frame)()
         deadline = time.monotonic() + timeout_s
         while True:
@@ -232,6 +236,7 @@ class Dc1394Source(FrameSource):
         lib = self._lib
         if lib is None:
             return
+        had_camera = bool(self._cam)
         if self._cam:
             if self._streaming:
                 lib.dc1394_video_set_transmission(self._cam, OFF)
@@ -242,4 +247,5 @@ class Dc1394Source(FrameSource):
         if self._ctx:
             lib.dc1394_free(self._ctx)
             self._ctx = None
-        log.info("IEEE-1394 camera stopped and freed")
+        if had_camera:
+            log.info("IEEE-1394 camera stopped and freed")

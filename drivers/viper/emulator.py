@@ -352,7 +352,12 @@ class Emulator:
                     raise wire.WireError(wire.ERR_STATE, f"signal {s} is not an output 1-32", f.seq, t)
             signals = wire.decode_set_signals(f)
             self._send(wire.MSG_ACK, wire.ack(t, f.seq))
-            self._later(lambda: [self._set_output(abs(s), s > 0) for s in signals])
+
+            def apply() -> None:
+                for s in signals:
+                    self._set_output(abs(s), s > 0)
+
+            self._later(apply)
         elif t == wire.MSG_RESET_FAULT:
             wire.empty(f)
             if self.fault not in (wire.FAULT_ESTOP, wire.FAULT_POWER_OFF):

@@ -239,13 +239,13 @@ class ViperNode:
             if done is not None or failure is not None:
                 gq, self._gripper_query = self._gripper_query, None
             grip = self.gripper.state()
-            progress = None
+            progress, tid = None, None
             if a is not None and a.started and a.traj_no == fb.traj_no:
                 a.progress = min(1.0, fb.point / max(1, a.n_points - 1))
-                progress = a.progress if self._status_due.due(now) else None
+                progress, tid = (a.progress, a.tid) if self._status_due.due(now) else (None, None)
         self._put("joint_state", encode_joint_state(state))
-        if progress is not None:
-            self._status(a.tid, "executing", progress=progress)
+        if progress is not None and tid is not None:
+            self._status(tid, "executing", progress=progress)
         if done is not None or failure is not None or self._gripper_due.due(now):
             self._put("gripper", encode_gripper_state(grip))
         if gq is not None:

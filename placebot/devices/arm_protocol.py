@@ -30,21 +30,14 @@ from typing import Any
 import numpy as np
 
 from placebot.devices.arm import TERMINAL_STATES, JointState
-from placebot.devices.errors import ArmProtocolError
+from placebot.devices.errors import NODE_ERROR_CODES, ArmProtocolError
 from placebot.devices.gripper import GripperState
 from placebot.devices.trajectory import JointTrajectory
 from placebot.errors import choices
-from placebot.service.json_payload import PayloadError, loads
+from placebot.io.json_payload import PayloadError, loads
 
 TRAJECTORY_STATES: tuple[str, ...] = ("accepted", "executing") + TERMINAL_STATES
 GRIPPER_COMMANDS: tuple[str, ...] = ("open", "close")
-NODE_ERROR_CODES: dict[str, str] = {
-    "bad_request": "the request does not follow its schema (the message names the field)",
-    "bad_trajectory": "the trajectory is malformed, names other joints, or does not start at the current joints",
-    "out_of_limits": "a waypoint or its velocity is outside the joint limits",
-    "busy": "a trajectory is already running (send stop first)",
-    "fault": "the controller is in a fault state (the message says which)",
-}
 
 
 @dataclass(frozen=True)

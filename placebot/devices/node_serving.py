@@ -7,7 +7,7 @@ from __future__ import annotations
 import logging
 from typing import Any
 
-from placebot.service.json_payload import PayloadError, dumps, loads
+from placebot.io.json_payload import PayloadError, dumps, loads
 
 log = logging.getLogger(__name__)
 
