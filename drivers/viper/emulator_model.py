@@ -26,6 +26,9 @@ class Playback:
     tau_s: float = 0.0
     rate: float = 1.0
     ramp_per_s: float = 0.0
+    fresh: bool = True
+    """Not stepped yet: its first step does not advance the clock (the step's time passed
+    before it started, e.g. a stalled tick of a loaded machine)."""
 
     @property
     def duration_s(self) -> float:
@@ -44,6 +47,9 @@ class Playback:
         return (1 - s) * self.points_deg[i] + s * self.points_deg[i + 1]
 
     def advance(self, dt_s: float) -> None:
+        if self.fresh:
+            self.fresh = False
+            return
         if self.ramp_per_s > 0:
             nxt = max(0.0, self.rate - self.ramp_per_s * dt_s)
             self.tau_s += 0.5 * (self.rate + nxt) * dt_s
