@@ -12,6 +12,9 @@
   at ``sim.gripper_state_rate_hz``.
 - ``alive``: the liveliness token, declared once the cell steps and joint state flows,
   undeclared first on shutdown.
+- the dead-man's switch (:class:`placebot.devices.commander_watch.CommanderWatch`): once the
+  daemon's token ``{prefix}/daemon/alive`` or heartbeat was seen, losing either stops the
+  running trajectory along its path (it ends ``stopped``, the message says why).
 - ``{prefix}/sim/ground_truth``: a queryable answered with the object's and the area's poses
   and the judgement of a released object (:meth:`sim_backend.cell.SimCell.ground_truth`).
 - ``{prefix}/sim/hold``: a queryable (``{"grasp": NAME}``): the object is handed over into the
@@ -39,7 +42,15 @@ from placebot.devices.arm_protocol import (
     encode_joint_state,
     node_error,
 )
-from placebot.io.json_payload import PayloadError, dumps, loads
+from placebot.devices.commander_watch import CommanderWatch
+from placebot.devices.node_requests import (
+    parse_gripper_command,
+    parse_hold_request,
+    parse_trajectory_request,
+    peek_trajectory_id,
+)
+from placebot.devices.node_serving import Every, query_payload, reply, stop_reason
+from placebot.io.json_payload import dumps
 from placebot.io.shutdown import ShutdownRequest
 from placebot.service.config import ZenohSettings
 from placebot.service.zenoh_session import open_session
@@ -48,12 +59,6 @@ from sim_backend.cell import SimCell, TrajectoryEvent
 from sim_backend.config import SimSetup
 from sim_backend.errors import CommandError, SimError
 from sim_backend.pacing import Pacer
-from sim_backend.requests import (
-    parse_gripper_command,
-    parse_hold_request,
-    parse_trajectory_request,
-    peek_trajectory_id,
-)
 
 log = logging.getLogger(__name__)
 
@@ -68,20 +73,6 @@ def build_cell(setup: SimSetup) -> SimCell:
     return SimCell(
         setup.sim, get_shape(setup.sim.object, "object"), get_shape(a.shape, "area"), a.T_base_area, area_name=a.name
     )
-
-
-class _Every:
-    """A wall-clock schedule: :meth:`due` is true once per ``period_s``."""
-
-    def __init__(self, rate_hz: float) -> None:
-        self.period_s = 1.0 / rate_hz
-        self._next = -float("inf")
-
-    def due(self, now: float) -> bool:
-        if now < self._next:
-            return False
-        self._next = max(self._next + self.period_s, now)
-        return True
 
 
 class SimNode:
@@ -107,6 +98,7 @@ class SimNode:
         self._token: Any = None
         self._thread: threading.Thread | None = None
         self._gripper_query: Any = None
+        self.watch: CommanderWatch | None = None
         self._first_step = threading.Event()
         self.pacer = Pacer(setup.sim.realtime_factor)
 
@@ -130,6 +122,7 @@ class SimNode:
         ]
         self._thread = threading.Thread(target=self._sim_loop, name="sim-cell", daemon=True)
         self._thread.start()
+        self.watch = CommanderWatch(self.session, self.setup.prefix, self._halt)
         if not self._first_step.wait(10.0):
             raise SimError("the simulated cell did not step within 10 s")
         self._token = self.session.liveliness().declare_token(k.alive)
@@ -148,8 +141,8 @@ class SimNode:
     def _sim_loop(self) -> None:
         assert self.cell is not None
         cell, s = self.cell, self.setup.sim
-        js_due, gr_due = _Every(s.joint_state_rate_hz), _Every(s.gripper_state_rate_hz)
-        st_due = _Every(s.status_rate_hz)
+        js_due, gr_due = Every(s.joint_state_rate_hz), Every(s.gripper_state_rate_hz)
+        st_due = Every(s.status_rate_hz)
         try:
             while not self._closing.is_set():
                 with self._lock:
@@ -204,19 +197,10 @@ class SimNode:
             msg["message"] = e.message
         self._put("status", msg)
 
-    @staticmethod
-    def _reply(query: Any, key: str, payload: dict) -> None:
-        try:
-            query.reply(key, dumps(payload))
-        except Exception as exc:
-            log.error("could not reply on %s: %s", key, exc)
-        finally:
-            query.drop()
+    _reply = staticmethod(reply)
 
     # --- Zenoh callbacks ----------------------------------------------------------------------
-    @staticmethod
-    def _payload(query: Any) -> bytes:
-        return query.payload.to_bytes() if query.payload is not None else b""
+    _payload = staticmethod(query_payload)
 
     def _on_trajectory(self, query: Any) -> None:
         key = self.keys.trajectory
@@ -297,14 +281,14 @@ class SimNode:
 
         self._answer(query, self.keys.sim_hold, "hold", handle)
 
+    def _halt(self, reason: str) -> None:
+        """The dead-man's switch: the commander is gone; stop along the path."""
+        assert self.cell is not None
+        with self._lock:
+            self.cell.stop(reason)
+
     def _on_stop(self, sample: Any) -> None:
-        reason = f"stop on {self.keys.stop}"
-        try:
-            d = loads(sample.payload.to_bytes())
-            if isinstance(d, dict) and isinstance(d.get("reason"), str):
-                reason = d["reason"]
-        except (PayloadError, AttributeError):
-            pass  # any payload stops, even one that is not JSON
+        reason = stop_reason(sample, self.keys.stop)
         try:
             assert self.cell is not None
             with self._lock:
@@ -347,6 +331,8 @@ class SimNode:
         if self._token is not None:
             self._token.undeclare()
             self._token = None
+        if self.watch is not None:
+            self.watch.close()
         self._closing.set()
         if self._thread is not None:
             self._thread.join(timeout=5.0)

@@ -2,7 +2,15 @@
 
 from __future__ import annotations
 
-from placebot.errors import PlacebotError
+from placebot.errors import PlacebotError, choices
+
+NODE_ERROR_CODES: dict[str, str] = {  # docs/protocol.md, "Node error codes"
+    "bad_request": "the request does not follow its schema (the message names the field)",
+    "bad_trajectory": "the trajectory is malformed, names other joints, or does not start at the current joints",
+    "out_of_limits": "a waypoint or its velocity is outside the joint limits",
+    "busy": "a trajectory is already running (send stop first)",
+    "fault": "the controller is in a fault state (the message says which)",
+}
 
 
 class DeviceError(PlacebotError):
@@ -39,3 +47,25 @@ class GripperError(DeviceError):
 
 class ArmProtocolError(ArmError):
     """An arm node sent a message that does not follow docs/protocol.md."""
+
+
+class CommandError(DeviceError):
+    """A command an arm node refuses, with its protocol error ``code`` (one of
+    :data:`placebot.devices.arm_protocol.NODE_ERROR_CODES`) and a message naming what was
+    wrong and what is accepted (raised by the node side: the simulated cell, the drivers)."""
+
+    def __init__(self, code: str, message: str) -> None:
+        if code not in NODE_ERROR_CODES:
+            raise DeviceError(f"unknown node error code {code!r}; valid: {choices(NODE_ERROR_CODES)}")
+        super().__init__(message)
+        self.code = code
+        self.message = message
+
+
+class CameraError(DeviceError):
+    """The camera gave no frame in time, went away, or refused a capture."""
+
+
+class CameraProtocolError(CameraError):
+    """A camera payload does not follow the frame format of docs/protocol.md (truncated,
+    corrupt header, sizes that do not add up)."""
