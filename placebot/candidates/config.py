@@ -5,7 +5,7 @@ from __future__ import annotations
 from pydantic import model_validator
 
 from placebot.candidates.errors import CandidateError
-from placebot.validation.config_model import ConfigModel, Field, Float, Int
+from placebot.validation.config_model import Bool, ConfigModel, Field, Float, Int
 
 
 class CandidateConfig(ConfigModel):
@@ -25,6 +25,9 @@ class CandidateConfig(ConfigModel):
       above the first support below it, as a robot without force sensing lowers an object to
       a computed contact height; one with nothing below stays where it was drawn (it will
       fall, and be labelled unstable).
+    - ``lower`` False keeps every collision-free placement where it was drawn, in the box, as
+      the paper appears to draw them (issue 16's variant: how much the candidate population
+      explains); ``supported`` is then False for all.
     """
 
     config_error = CandidateError
@@ -36,9 +39,16 @@ class CandidateConfig(ConfigModel):
     min_drop_step_m: Float = Field(0.0015, gt=0)
     search_tol_m: Float = Field(0.00005, gt=0)
     max_lowering_iterations: Int = 1000
+    lower: Bool = True
 
     @model_validator(mode="after")
     def _tolerance(self) -> CandidateConfig:
         if self.search_tol_m >= self.contact_gap_m:
             raise ValueError("CandidateConfig.search_tol_m must be smaller than contact_gap_m")
         return self
+
+    def to_json(self) -> dict:
+        out = super().to_json()
+        if self.lower:  # the default is left out, so that the datasets built before it keep their digests
+            del out["lower"]
+        return out

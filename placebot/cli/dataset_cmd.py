@@ -18,13 +18,18 @@ class DatasetCommand(Command):
     help = "build the study's labelled dataset"
 
     def add_arguments(self, parser: argparse.ArgumentParser) -> None:
-        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build,crosscheck,show}")
+        sub = parser.add_subparsers(dest="dataset_cmd", required=True, metavar="{build,crosscheck,show,digest}")
         b = sub.add_parser("build", help="candidates and physics labels per pair and split")
         b.add_argument("--out", required=True, help="output folder")
         b.add_argument("--pairs", default=None, help="comma-separated OBJECT:AREA pairs (default: all 27)")
         b.add_argument("--split", default="both", help="train, test or both (default both)")
         b.add_argument("--seed", type=int, default=0, help="build seed (default 0)")
         b.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
+        b.add_argument(
+            "--unlowered",
+            action="store_true",
+            help="keep candidates where they are drawn in the box, not lowered onto a support (the paper's apparent way)",
+        )
         b.add_argument("--no-progress", action="store_true", help="no progress bar")
         b.add_argument(
             "--library",
@@ -52,7 +57,26 @@ class DatasetCommand(Command):
         sh.add_argument("--per-class", type=int, default=4, help="placements of each kind (default 4)")
         sh.add_argument("--out", default=None, help="PNG path (default DATA/OBJECT__AREA__SPLIT.png)")
 
+        dg = sub.add_parser("digest", help="digest of a built dataset's contents, and of the shapes' surfaces")
+        dg.add_argument("--data", required=True, help="a built dataset folder")
+        dg.add_argument("--files", action="store_true", help="also every file's digest")
+
     def run(self, args: argparse.Namespace) -> int:
+        if args.dataset_cmd == "digest":
+            from placebot.dataset.digest import content_digest, surface_digest
+            from placebot.dataset.pairs import STUDY_PAIRS
+            from placebot.shapes.registry import get_shape
+
+            digest, files = content_digest(args.data)
+            print(f"dataset {digest} ({len(files)} files)")
+            if args.files:
+                for name, d in files.items():
+                    print(f"  {name} {d}")
+            objects = sorted({p.object for p in STUDY_PAIRS})
+            areas = sorted({p.area for p in STUDY_PAIRS})
+            print("object surfaces: " + ", ".join(f"{n} {surface_digest(get_shape(n, 'object'))}" for n in objects))
+            print("area surfaces: " + ", ".join(f"{n} {surface_digest(get_shape(n, 'area'))}" for n in areas))
+            return 0
         if args.dataset_cmd == "show":
             from pathlib import Path
 
@@ -91,7 +115,13 @@ class DatasetCommand(Command):
         library_config(args)
         pairs = library_pairs(args.areas) if args.library else parse_pairs(args.pairs)
         splits = parse_splits(args.split)
-        settings = LabelSettings(candidates=CandidateConfig(num_locations=args.locations)) if args.locations else None
+        lower = not getattr(args, "unlowered", False)
+        cands = (
+            CandidateConfig(num_locations=args.locations, lower=lower)
+            if args.locations
+            else CandidateConfig(lower=lower)
+        )
+        settings = LabelSettings(candidates=cands)
         executor = executor_from_args(args, args.workers)
         try:
             summary = build_dataset(
