@@ -34,7 +34,7 @@ from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
 from placebot.physics.config import StabilityConfig
 from placebot.service.config import AreaSettings, DaemonConfig, config_from_dict
 from placebot.service.errors import ServiceConfigError
-from placebot.shapes.registry import OBJECT_NAMES
+from placebot.shapes.registry import all_names
 from placebot.validation.config_model import ConfigModel, Field, Float, Str
 from sim_backend.errors import SimConfigError
 
@@ -97,8 +97,8 @@ class SimConfig(ConfigModel):
     @field_validator("object")
     @classmethod
     def _object(cls, v: str) -> str:
-        if v not in OBJECT_NAMES:
-            raise ValueError(f"SimConfig.object {v!r} is unknown; valid: {choices(OBJECT_NAMES)}")
+        if v not in all_names("object"):
+            raise ValueError(f"SimConfig.object {v!r} is unknown; valid: {choices(all_names('object'))}")
         return v
 
     @model_validator(mode="after")

@@ -27,7 +27,7 @@ from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
 from placebot.motion.planning.config import PlaceConfig
 from placebot.physics.config import StabilityConfig
 from placebot.service.errors import ServiceConfigError
-from placebot.shapes.registry import AREA_NAMES, MESH_SUFFIXES, OBJECT_NAMES
+from placebot.shapes.registry import MESH_SUFFIXES, all_names
 from placebot.validation.config_model import Bool, ConfigModel, Field, Float, Int, Str
 
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"
@@ -256,9 +256,9 @@ class AreaSettings(ConfigModel):
         if Path(shape).suffix.lower() in MESH_SUFFIXES:
             if not Path(shape).is_file():
                 raise ValueError(f"areas.{name}.shape: mesh file {shape!r} does not exist")
-        elif shape not in AREA_NAMES:
+        elif shape not in all_names("area"):
             raise ValueError(
-                f"areas.{name}.shape {shape!r} is unknown; valid: {choices(AREA_NAMES)}, "
+                f"areas.{name}.shape {shape!r} is unknown; valid: {choices(all_names('area'))}, "
                 f"or a mesh file ({', '.join(MESH_SUFFIXES)})"
             )
         try:
@@ -308,7 +308,7 @@ pointing away from the base (turned the other way, the wrist runs into joint 5's
 def default_areas() -> tuple[AreaSettings, ...]:
     """Every database area at its :data:`DEFAULT_AREA_POSES` pose."""
     out = []
-    for n in AREA_NAMES:
+    for n in all_names("area"):  # the database's areas, then the library's
         t, rpy = DEFAULT_AREA_POSES.get(n, (DEFAULT_AREA_POSITION_M, (0.0, 0.0, 0.0)))
         out.append(AreaSettings(name=n, shape=n, T_base_area=pose_from_xyz_rpy(list(t), list(rpy), f"areas.{n}")))
     return tuple(out)
@@ -347,10 +347,10 @@ class DaemonConfig(ConfigModel):
             raise ValueError(f"areas named twice: {choices(dup)}")
         for p in self.ranking.preload:
             o, sep, a = p.partition(":")
-            if not sep or o not in OBJECT_NAMES or a not in names:
+            if not sep or o not in all_names("object") or a not in names:
                 raise ValueError(
                     f"ranking.preload entry {p!r} must be 'object:area' with an object of "
-                    f"{choices(OBJECT_NAMES)} and a configured area of {choices(names)}"
+                    f"{choices(all_names('object'))} and a configured area of {choices(names)}"
                 )
         model = self.ranking.model_path(self.base_dir)
         if not model.is_file():
