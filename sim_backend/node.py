@@ -12,6 +12,9 @@
   at ``sim.gripper_state_rate_hz``.
 - ``alive``: the liveliness token, declared once the cell steps and joint state flows,
   undeclared first on shutdown.
+- the dead-man's switch (:class:`placebot.devices.commander_watch.CommanderWatch`): once the
+  daemon's token ``{prefix}/daemon/alive`` or heartbeat was seen, losing either stops the
+  running trajectory along its path (it ends ``stopped``, the message says why).
 - ``{prefix}/sim/ground_truth``: a queryable answered with the object's and the area's poses
   and the judgement of a released object (:meth:`sim_backend.cell.SimCell.ground_truth`).
 - ``{prefix}/sim/hold``: a queryable (``{"grasp": NAME}``): the object is handed over into the
@@ -39,6 +42,7 @@ from placebot.devices.arm_protocol import (
     encode_joint_state,
     node_error,
 )
+from placebot.devices.commander_watch import CommanderWatch
 from placebot.io.shutdown import ShutdownRequest
 from placebot.service.config import ZenohSettings
 from placebot.service.json_payload import PayloadError, dumps, loads
@@ -107,6 +111,7 @@ class SimNode:
         self._token: Any = None
         self._thread: threading.Thread | None = None
         self._gripper_query: Any = None
+        self.watch: CommanderWatch | None = None
         self._first_step = threading.Event()
         self.pacer = Pacer(setup.sim.realtime_factor)
 
@@ -130,6 +135,7 @@ class SimNode:
         ]
         self._thread = threading.Thread(target=self._sim_loop, name="sim-cell", daemon=True)
         self._thread.start()
+        self.watch = CommanderWatch(self.session, self.setup.prefix, self._halt)
         if not self._first_step.wait(10.0):
             raise SimError("the simulated cell did not step within 10 s")
         self._token = self.session.liveliness().declare_token(k.alive)
@@ -297,6 +303,12 @@ class SimNode:
 
         self._answer(query, self.keys.sim_hold, "hold", handle)
 
+    def _halt(self, reason: str) -> None:
+        """The dead-man's switch: the commander is gone; stop along the path."""
+        assert self.cell is not None
+        with self._lock:
+            self.cell.stop(reason)
+
     def _on_stop(self, sample: Any) -> None:
         reason = f"stop on {self.keys.stop}"
         try:
@@ -347,6 +359,8 @@ class SimNode:
         if self._token is not None:
             self._token.undeclare()
             self._token = None
+        if self.watch is not None:
+            self.watch.close()
         self._closing.set()
         if self._thread is not None:
             self._thread.join(timeout=5.0)

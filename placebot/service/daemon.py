@@ -8,6 +8,8 @@ loop that publishes the status every ``service.status_period_s``, feeds the syst
 through its heartbeat and waits for SIGTERM or SIGINT. Shutdown: STOPPING=1, the arm is
 stopped, waiting requests are answered ``shutting_down``, the one in flight gets
 ``service.shutdown_grace_s``, then the token, the queryable and the session are closed.
+A thread of its own puts the heartbeat ``{prefix}/daemon/heartbeat`` every 50 ms: with the
+token, the arm node's dead-man's switch (:mod:`placebot.devices.commander_watch`).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import time
 from typing import Any
 
 from placebot.devices.arm import Arm
+from placebot.devices.commander_watch import Heartbeat
 from placebot.devices.gripper import Gripper
 from placebot.devices.registry import make_device
 from placebot.features import FEATURE_VERSION
@@ -64,6 +67,7 @@ class Daemon:
         self._token: Any = None
         self._publisher: Any = None
         self._pinger: WatchdogPinger | None = None
+        self._heartbeat_pub: Heartbeat | None = None
 
     # --- start-up -----------------------------------------------------------------------------
     def start(self) -> Daemon:
@@ -112,6 +116,7 @@ class Daemon:
             self.session.declare_subscriber(self.keys.stop, self._on_stop),
         ]
         self._token = self.session.liveliness().declare_token(self.keys.alive)
+        self._heartbeat_pub = Heartbeat(self.session, cfg.zenoh.prefix).start()  # the arm's dead-man's switch
         self._state = "idle"
         self._heartbeat = time.monotonic()
         self.publish_status()
@@ -224,6 +229,8 @@ class Daemon:
             self.arm.stop("daemon shutting down")
         if self._token is not None:
             self._token.undeclare()
+        if self._heartbeat_pub is not None:
+            self._heartbeat_pub.close()
         if self.worker is not None:
             self.worker.shutdown(self.config.service.shutdown_grace_s)
         self._closed = True
