@@ -119,7 +119,8 @@ class SimNode:
     def start(self) -> SimNode:
         s = self.setup.sim
         self.cell = build_cell(self.setup)
-        self.session = open_session(self.zenoh)
+        d = self.setup.daemon
+        self.session = open_session(self.zenoh, d.security, self.setup.node, self.setup.node)
         k = self.keys
         self._pubs = {
             "joint_state": self.session.declare_publisher(k.joint_state),

@@ -18,6 +18,7 @@ from placebot.cli.place_cmd import PlaceCommand
 from placebot.cli.plan_cmd import PlanCommand
 from placebot.cli.rank_cmd import RankCommand
 from placebot.cli.robot_cmd import RobotCommand
+from placebot.cli.security_cmd import SecurityCommand
 from placebot.cli.serve_cmd import ServeCommand
 from placebot.cli.shapes_cmd import ShapesCommand
 from placebot.cli.sim_cmd import SimCommand
@@ -37,6 +38,7 @@ COMMANDS: tuple[Command, ...] = (
     RobotCommand(),
     PlanCommand(),
     ExperimentCommand(),
+    SecurityCommand(),
 )
 
 

@@ -70,9 +70,11 @@ class PlaceCommand(Command):
         if args.grasp is not None:
             request["grasp"] = args.grasp
         timeout = args.timeout if args.timeout is not None else config.client.timeout_s
-        session = open_session(client_settings(config, args.connect))
+        sec = config.security
+        session = open_session(client_settings(config, args.connect), sec, sec.client_identity, config.arm.node)
         try:
-            reply = send_place_request(session, ServiceKeys(config.zenoh.prefix), request, timeout)
+            who = sec.client_identity if sec.enforced else None
+            reply = send_place_request(session, ServiceKeys(config.zenoh.prefix), request, timeout, who)
         finally:
             session.close()
         if args.json:

@@ -19,10 +19,11 @@ from typing import Any
 
 import numpy as np
 
-from placebot.errors import choices
+from placebot.errors import PlacebotError, choices
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import make_pose, rot_x, rot_y, rot_z, validate_pose
 from placebot.io.toml_file import read_toml
+from placebot.security.config import SecurityConfig
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.registry import AREA_NAMES, MESH_SUFFIXES, OBJECT_NAMES
 from placebot.validation import check_int, check_positive
@@ -355,6 +356,7 @@ class DaemonConfig:
     arm: ArmSettings = field(default_factory=ArmSettings)
     planning: PlanningSettings = field(default_factory=PlanningSettings)
     client: ClientSettings = field(default_factory=ClientSettings)
+    security: SecurityConfig = field(default_factory=SecurityConfig)
     areas: tuple[AreaSettings, ...] = field(default_factory=default_areas)
     base_dir: Path | None = None  # the folder of the file, for relative paths
     source: str = "built-in defaults"
@@ -442,11 +444,16 @@ def _area(name: str, table: object, base_dir: Path | None) -> AreaSettings:
 
 def config_from_dict(d: dict[str, Any], base_dir: Path | None = None, source: str = "a dictionary") -> DaemonConfig:
     """A validated :class:`DaemonConfig` from the tables of a parsed TOML document."""
-    valid = list(_SECTIONS) + ["areas", "sim"]  # [sim] belongs to the simulated cell (sim_backend/config.py)
+    valid = list(_SECTIONS) + ["areas", "security", "sim"]  # [sim]: the simulated cell (sim_backend/config.py)
     unknown = sorted(set(d) - set(valid))
     if unknown:
         raise ServiceConfigError(f"unknown section(s) {choices(unknown)} in {source}; valid sections: {choices(valid)}")
     kwargs: dict[str, Any] = {name: _section(cls, name, d[name]) for name, cls in _SECTIONS.items() if name in d}
+    if "security" in d:  # placebot/security/config.py
+        try:
+            kwargs["security"] = SecurityConfig.from_table(d["security"], base_dir)
+        except PlacebotError as exc:
+            raise ServiceConfigError(str(exc)) from exc
     if "areas" in d:
         if not isinstance(d["areas"], dict):
             raise ServiceConfigError(f"[areas] must be a table of [areas.NAME] tables, got {d['areas']!r}")

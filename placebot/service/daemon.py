@@ -26,6 +26,10 @@ from placebot.devices.registry import make_device
 from placebot.features import FEATURE_VERSION
 from placebot.io.shutdown import ShutdownRequest
 from placebot.learning.model import load_model
+from placebot.security.config import DAEMON_IDENTITY
+from placebot.security.log_limit import LogLimiter
+from placebot.security.rate_limit import RateLimiter
+from placebot.security.zenoh_security import check_listen, request_identity
 from placebot.service.config import DaemonConfig
 from placebot.service.errors import RequestError
 from placebot.service.job import Job
@@ -68,6 +72,9 @@ class Daemon:
         self._publisher: Any = None
         self._pinger: WatchdogPinger | None = None
         self._heartbeat_pub: Heartbeat | None = None
+        sec = config.security
+        self._rate = RateLimiter(sec.rate_limit_per_s, sec.rate_burst)
+        self._logs = LogLimiter()
 
     # --- start-up -----------------------------------------------------------------------------
     def start(self) -> Daemon:
@@ -75,9 +82,16 @@ class Daemon:
         period = watchdog_period_s()
         if period is not None:  # the watchdog runs from the start: loading takes seconds
             self._pinger = WatchdogPinger(self.notifier, period, self.healthy).start()
+        exposed = check_listen(cfg.zenoh.listen, cfg.security)  # refuses unless allow_insecure
+        if exposed:
+            log.warning(
+                "security.allow_insecure: listening on %s without TLS and access control; anyone who reaches "
+                "these endpoints can move the arm",
+                exposed,
+            )
         self.notifier.status("loading the model")
         model = load_model(cfg.model_path, FEATURE_VERSION)
-        self.session = open_session(cfg.zenoh)
+        self.session = open_session(cfg.zenoh, cfg.security, DAEMON_IDENTITY, cfg.arm.node)
         if cfg.arm.driver != "none":
             a = cfg.arm
             self.arm = make_device(
@@ -113,6 +127,7 @@ class Daemon:
         self._publisher = self.session.declare_publisher(self.keys.status)
         self._decls = [
             self.session.declare_queryable(self.keys.place, self._on_place),
+            self.session.declare_queryable(f"{self.keys.place}/by/*", self._on_place),
             self.session.declare_subscriber(self.keys.stop, self._on_stop),
         ]
         self._token = self.session.liveliness().declare_token(self.keys.alive)
@@ -128,7 +143,7 @@ class Daemon:
     # --- Zenoh callbacks ----------------------------------------------------------------------
     def _send(self, query: Any, reply: dict[str, Any]) -> None:
         try:
-            query.reply(self.keys.place, dumps(reply))
+            query.reply(query.key_expr, dumps(reply))
         except Exception:
             log.exception("could not send the reply to request %s", reply.get("request_id"))
         finally:
@@ -138,19 +153,52 @@ class Daemon:
         with self._status_lock:
             self._replies += 1
 
+    def _client_of(self, query: Any) -> tuple[str | None, str]:
+        """(the identity the request's key names, the rate-limit key: that identity, else the
+        querier's Zenoh session id, else ``anonymous``)."""
+        identity = request_identity(str(query.key_expr), self.config.zenoh.prefix)
+        if identity is not None:
+            return identity, identity
+        info = query.source_info
+        return None, str(info.source_id.zid) if info is not None and info.source_id is not None else "anonymous"
+
+    def check_allowed(self, identity: str | None, execute: bool, rid: str | None, what: str = "execute") -> None:
+        """With security enforced, only ``security.execute_clients`` asking on their own key may
+        execute (or recover); ``RequestError`` ``forbidden`` otherwise."""
+        sec = self.config.security
+        if not (sec.enforced and execute) or identity in sec.execute_clients:
+            return
+        who = "an unnamed client" if identity is None else f"client {identity!r}"
+        raise RequestError(
+            "forbidden",
+            f"{who} may not {what}: only {list(sec.execute_clients)} may, each on its own key "
+            f"{self.keys.place}/by/NAME (security.execute_clients)",
+            rid,
+        )
+
     def _on_place(self, query: Any) -> None:
         t_received = time.perf_counter()
         rid = None
         try:
             assert self.pipeline is not None and self.worker is not None
+            identity, client = self._client_of(query)
+            if not self._rate.allow(client):
+                raise RequestError(
+                    "rate_limited",
+                    f"client {client} sent more than {self.config.security.rate_burst} requests at once or "
+                    f"{self.config.security.rate_limit_per_s:g} per second; try again later",
+                )
             payload = query.payload.to_bytes() if query.payload is not None else b""
             req = parse_place_request(payload, self.pipeline.limits)
             rid = req.request_id
+            self.check_allowed(identity, req.execute, rid)
             self.pipeline.admit(req)
             job = Job(req, respond=lambda reply, q=query: self._send(q, reply), t_received=t_received)
             self.worker.submit(job)
         except RequestError as exc:
-            log.info("request %s refused: %s: %s", exc.request_id, exc.code, exc.message)
+            self._logs.log(
+                log, logging.INFO, exc.code, "request %s refused: %s: %s", exc.request_id, exc.code, exc.message[:200]
+            )
             self._send(query, error_reply(exc.code, exc.message, exc.request_id))
             self._count_reply(None, {})
             self.publish_status()

@@ -2,20 +2,34 @@
 
 Python's ``json`` reads ``NaN``, ``Infinity`` and ``-Infinity`` by default and writes them
 too; neither is JSON. Here reading them is an error naming the token, as is a number too large
-for a double (``1e400``) and a key that appears twice in one object.
+for a double (``1e400``, or an integer of 309 digits or more, which Python would read exactly
+but nothing downstream can use; one of more than 4,300 digits would even stop Python's own
+conversion), a key that appears twice in one object, and nesting deeper than
+:data:`MAX_DEPTH` arrays and objects (checked before parsing, so a payload of ``[[[[...`` costs
+one vectorized pass, never a deep recursion).
 """
 
 from __future__ import annotations
 
 import json
 import math
+import re
 from typing import Any
+
+import numpy as np
+
+MAX_DEPTH = 32
+"""Arrays and objects may nest this deep (a place request needs 3: the pose's rows)."""
+_STRING_RE = re.compile(rb'"[^"\\]*(?:\\.[^"\\]*)*"')
+_OPEN = np.zeros(256, dtype=np.int8)
+_OPEN[[ord("["), ord("{")]] = 1
+_OPEN[[ord("]"), ord("}")]] = -1
 
 
 class PayloadError(ValueError):
     """A payload is not strict JSON; ``kind`` is ``"json"`` (not JSON or not UTF-8),
-    ``"duplicate"`` (a key twice in one object) or ``"non_finite"`` (NaN, Infinity or an
-    overflowing number)."""
+    ``"duplicate"`` (a key twice in one object), ``"depth"`` (nested deeper than
+    :data:`MAX_DEPTH`) or ``"non_finite"`` (NaN, Infinity or an overflowing number)."""
 
     def __init__(self, kind: str, message: str) -> None:
         super().__init__(message)
@@ -33,6 +47,34 @@ def _parse_float(text: str) -> float:
     if not math.isfinite(v):
         raise PayloadError("non_finite", f"the number {text} overflows a double; numbers must be finite")
     return v
+
+
+def nesting_depth(data: bytes) -> int:
+    """How deep arrays and objects nest in JSON text ``data`` (brackets inside strings ignored)."""
+    stripped = _STRING_RE.sub(b'""', data)
+    if not stripped:
+        return 0
+    steps = _OPEN[np.frombuffer(stripped, dtype=np.uint8)]
+    return int(np.cumsum(steps, dtype=np.int64).max(initial=0))
+
+
+def _int_parser(allow_non_finite: bool):
+    def parse(text: str) -> int | float:
+        digits = len(text) - (text[0] == "-")
+        if digits <= 308:
+            return int(text)
+        if digits <= 4300:  # Python's own limit of int(str) conversions
+            v = int(text)
+            try:
+                float(v)
+                return v
+            except OverflowError:
+                pass
+        if allow_non_finite:
+            return -math.inf if text[0] == "-" else math.inf
+        raise PayloadError("non_finite", f"an integer of {digits} digits overflows a double; numbers must be finite")
+
+    return parse
 
 
 def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
@@ -59,11 +101,19 @@ def loads(payload: bytes | str, allow_non_finite: bool = False) -> Any:
             ) from exc
     else:
         text = payload
+    depth = nesting_depth(text.encode("utf-8") if isinstance(text, str) else bytes(payload))
+    if depth > MAX_DEPTH:
+        raise PayloadError("depth", f"the payload nests {depth} arrays or objects deep; the limit is {MAX_DEPTH}")
+    parse_int = _int_parser(allow_non_finite)
     try:
         if allow_non_finite:
-            return json.loads(text, object_pairs_hook=_no_duplicates)
+            return json.loads(text, parse_int=parse_int, object_pairs_hook=_no_duplicates)
         return json.loads(
-            text, parse_constant=_reject_constant, parse_float=_parse_float, object_pairs_hook=_no_duplicates
+            text,
+            parse_constant=_reject_constant,
+            parse_float=_parse_float,
+            parse_int=parse_int,
+            object_pairs_hook=_no_duplicates,
         )
     except PayloadError:
         raise

@@ -36,15 +36,20 @@ from placebot.service.errors import RequestError
 from placebot.service.json_payload import PayloadError, loads
 
 ERROR_CODES: dict[str, str] = {
-    "bad_json": "the payload is not UTF-8 JSON",
+    "bad_json": "the payload is not UTF-8 JSON, or nests arrays and objects more than 32 deep",
     "bad_request": "not a JSON object, a missing, unknown or repeated field, or a field of the wrong type or out of "
     "range (the message names the field and what it accepts)",
     "unknown_object": "the object is not one the daemon knows (the message lists them)",
     "unknown_area": "the area is not a configured placing area (the message lists them)",
     "unknown_grasp": 'the grasp is not one of the object\'s grasps, nor "any" (the message lists them)',
-    "non_finite": "a number is NaN or infinite (the message names the field)",
+    "non_finite": "a number is NaN, infinite or overflows a double (1e400, an integer of 309 digits or more; "
+    "the message names the field)",
     "bad_pose": "T_base_area is not a rigid 4x4 transform",
     "payload_too_large": "the payload is longer than service.max_request_bytes",
+    "forbidden": "this client may not ask that: with security on, only security.execute_clients may execute or "
+    "recover, and only on their own key {prefix}/place/by/NAME",
+    "rate_limited": "this client sent more than security.rate_burst requests at once or security.rate_limit_per_s "
+    "on average; try again later",
     "busy": "the queue is full (service.queue_size requests already wait); try again later",
     "no_arm": 'execute was asked but no arm is configured (arm.driver = "none") or its node is not alive',
     "planning_unavailable": 'execute was asked but no motion planner is configured (planning.planner = "none")',
@@ -52,6 +57,8 @@ ERROR_CODES: dict[str, str] = {
     "planning_failed": "no verified placement could be planned (the message gives each attempt's reason)",
     "execution_failed": "the arm or gripper rejected or failed a step, or it overran or ended off target",
     "arm_lost": "the arm node went away (liveliness or joint state lost) during the motion",
+    "arm_untrusted": "the arm's messages could not be trusted (joint state not finite, outside the limits, jumping "
+    "or stale; a trajectory status out of sequence); the arm was stopped",
     "stopped": "a stop (on the stop key) halted the request",
     "shutting_down": "the daemon is stopping (SIGTERM) and did not finish the request",
     "internal": "an unexpected error in the daemon (the message says which; it is logged)",
@@ -213,7 +220,8 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
     top_k = d.get("top_k", limits.default_top_k)
     if isinstance(top_k, bool) or not isinstance(top_k, int) or not 1 <= top_k <= limits.max_top_k:
         raise bad(
-            "bad_request", f"top_k must be an integer in [1, {limits.max_top_k}], got {_type_name(top_k)} {top_k!r}"
+            "bad_request",
+            f"top_k must be an integer in [1, {limits.max_top_k}], got {_type_name(top_k)} {str(top_k)[:40]}",
         )
     flags = {}
     for k, default in (("verify", limits.default_verify), ("execute", False), ("plan", None)):
