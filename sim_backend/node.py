@@ -6,7 +6,8 @@
 - ``trajectory``: a queryable; the request is parsed and checked in Zenoh's callback and
   answered at once (``accepted``, or an error with a node error code); then
   ``trajectory/status`` carries ``accepted``, ``executing`` (with ``progress``, at
-  ``sim.status_rate_hz`` while moving) and one of ``done``, ``failed``, ``stopped``.
+  ``sim.status_rate_hz`` while moving) and one of ``done``, ``failed``, ``stopped``; every
+  status carries ``seq``, counting up from 1.
 - ``stop``: any put (whatever its payload) halts the running trajectory along its path.
 - ``gripper/command``: a queryable answered when the plates stop; ``gripper/state`` published
   at ``sim.gripper_state_rate_hz``.
@@ -31,6 +32,7 @@ reply and never stops the node.
 
 from __future__ import annotations
 
+import itertools
 import logging
 import threading
 import time
@@ -112,6 +114,7 @@ class SimNode:
         self._thread: threading.Thread | None = None
         self._gripper_query: Any = None
         self.watch: CommanderWatch | None = None
+        self._status_seq = itertools.count(1)
         self._first_step = threading.Event()
         self.pacer = Pacer(setup.sim.realtime_factor)
 
@@ -195,6 +198,8 @@ class SimNode:
             self.request_shutdown("the simulated cell failed")
 
     def _put(self, which: str, payload: dict) -> None:
+        if which == "status":  # the daemon counts a status only when its seq goes up
+            payload["seq"] = next(self._status_seq)
         try:
             self._pubs[which].put(dumps(payload))
         except Exception as exc:  # the session may be closing

@@ -4,6 +4,7 @@ vector along each accepted trajectory in real time (linear between waypoints).""
 
 from __future__ import annotations
 
+import itertools
 import threading
 import time
 
@@ -42,6 +43,7 @@ class ArmNodeDouble:
         self.end_offset_rad = 0.0  # a fault to inject: end this far off the last waypoint
         self.pub_state = session.declare_publisher(self.keys.joint_state)
         self.pub_status = session.declare_publisher(self.keys.trajectory_status)
+        self.status_seq = itertools.count(1)
         self.pub_gripper = session.declare_publisher(self.keys.gripper_state)
         self.decls = [
             session.declare_queryable(self.keys.trajectory, self._on_trajectory),
@@ -73,6 +75,7 @@ class ArmNodeDouble:
                         "stamp_s": time.time(),
                         "progress": progress,
                         "message": message,
+                        "seq": next(self.status_seq),
                     }
                 )
             )

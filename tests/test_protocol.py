@@ -213,9 +213,9 @@ def test_arm_payloads_round_trip_and_follow_their_schemas():
         jsonschema.validate(r, ARM_SCHEMAS["trajectory_reply"])
     assert decode_trajectory_reply(dumps(ok)) == (True, "")
     assert decode_trajectory_reply(dumps(no)) == (False, "busy: a trajectory is running")
-    status = {"trajectory_id": "t-2", "state": "done", "stamp_s": 1.0, "progress": 1.0}
+    status = {"trajectory_id": "t-2", "state": "done", "stamp_s": 1.0, "progress": 1.0, "seq": 7}
     jsonschema.validate(status, ARM_SCHEMAS["trajectory_status"])
-    assert decode_trajectory_status(dumps(status)) == ("t-2", "done", "", 1.0)
+    assert decode_trajectory_status(dumps(status)) == ("t-2", "done", "", 1.0, 7)
     g = {"state": {"stamp_s": 1.0, "width_m": 0.03, "holding": True, "moving": False}}
     jsonschema.validate(g, ARM_SCHEMAS["gripper_reply"])
     assert decode_gripper_reply(dumps(g)).holding
@@ -240,6 +240,16 @@ def test_malformed_arm_payloads():
         )
     with pytest.raises(ArmProtocolError, match="trajectory status state 'flying' is unknown; valid: 'accepted'"):
         decode_trajectory_status(b'{"trajectory_id": "t", "state": "flying", "stamp_s": 0}')
+    with pytest.raises(ArmProtocolError, match="trajectory status misses the field 'seq'"):
+        decode_trajectory_status(b'{"trajectory_id": "t", "state": "done", "stamp_s": 0}')
+    js = {"stamp_s": 1, "joint_names": list(NAMES), "velocity_rad_s": [0] * 6, "moving": False}
+    for bad, why in (
+        ([0, "a", 0, 0, 0, 0], "position_rad must be a list of numbers"),
+        ([0, [1], 0, 0, 0, 0], "position_rad must be a list of numbers"),
+        ([10**400, 0, 0, 0, 0, 0], "joint state: an integer of 401 digits overflows a double"),
+    ):
+        with pytest.raises(ArmProtocolError, match=why):
+            decode_joint_state(dumps(js | {"position_rad": bad}))
     with pytest.raises(ArmProtocolError, match=r"trajectory request: the payload holds NaN"):
         decode_trajectory_request(b'{"trajectory_id": "t", "trajectory": NaN}')
     with pytest.raises(ArmProtocolError, match="unknown node error code 'oops'"):

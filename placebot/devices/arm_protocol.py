@@ -158,10 +158,15 @@ TRAJECTORY_STATUS_SCHEMA: dict[str, Any] = {
     "title": "trajectory status",
     "type": "object",
     "additionalProperties": False,
-    "required": ["trajectory_id", "state", "stamp_s"],
+    "required": ["trajectory_id", "state", "stamp_s", "seq"],
     "properties": {
         "trajectory_id": _ID,
         "state": {"enum": list(TRAJECTORY_STATES)},
+        "seq": {
+            "type": "integer",
+            "minimum": 0,
+            "description": "the node's status counter: it increases with every status message the node publishes",
+        },
         "stamp_s": _NUM,
         "progress": {"type": "number", "minimum": 0, "maximum": 1, "description": "fraction of the duration done"},
         "message": {"type": "string", "description": "why it failed or stopped"},
@@ -287,6 +292,15 @@ def _field(d: dict, name: str, types: type | tuple[type, ...], what: str) -> Any
     return v
 
 
+def _numbers(values: list, what: str, name: str) -> np.ndarray:
+    if not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in values):
+        raise ArmProtocolError(f"{what}: {name} must be a list of numbers")
+    try:
+        return np.asarray(values, dtype=float)
+    except OverflowError as exc:  # an integer too large for a double
+        raise ArmProtocolError(f"{what}: {name} holds a number too large for a double") from exc
+
+
 def encode_joint_state(state: JointState) -> dict:
     return {
         "stamp_s": state.stamp_s,
@@ -302,8 +316,12 @@ def decode_joint_state(payload: bytes) -> JointState:
     what = "joint state"
     d = _obj(payload, what)
     names = _field(d, "joint_names", list, what)
-    q = np.asarray(_field(d, "position_rad", list, what), dtype=float)
-    v = np.asarray(_field(d, "velocity_rad_s", list, what), dtype=float)
+    if not all(isinstance(n, str) for n in names):
+        raise ArmProtocolError(f"{what}: joint_names must be strings")
+    q, v = (
+        _numbers(_field(d, "position_rad", list, what), what, "position_rad"),
+        _numbers(_field(d, "velocity_rad_s", list, what), what, "velocity_rad_s"),
+    )
     if q.shape != (len(names),) or v.shape != (len(names),):
         raise ArmProtocolError(
             f"{what}: position_rad {q.shape} and velocity_rad_s {v.shape} must match {len(names)} joint names"
@@ -348,17 +366,19 @@ def decode_trajectory_reply(payload: bytes) -> tuple[bool, str]:
     raise ArmProtocolError(f"{what} has neither 'accepted': true nor an 'error' object")
 
 
-def decode_trajectory_status(payload: bytes) -> tuple[str, str, str, float]:
-    """(trajectory_id, state, message, progress)."""
+def decode_trajectory_status(payload: bytes) -> tuple[str, str, str, float, int]:
+    """(trajectory_id, state, message, progress, seq)."""
     what = "trajectory status"
     d = _obj(payload, what)
     tid = _field(d, "trajectory_id", str, what)
     state = _field(d, "state", str, what)
     if state not in TRAJECTORY_STATES:
         raise ArmProtocolError(f"{what} state {state!r} is unknown; valid: {choices(TRAJECTORY_STATES)}")
+    seq = _field(d, "seq", int, what)
     msg = d.get("message", "")
     prog = d.get("progress", 0.0)
-    return tid, state, msg if isinstance(msg, str) else "", float(prog) if isinstance(prog, (int, float)) else 0.0
+    ok_prog = isinstance(prog, (int, float)) and not isinstance(prog, bool) and 0.0 <= prog <= 1.0
+    return tid, state, msg if isinstance(msg, str) else "", float(prog) if ok_prog else 0.0, seq
 
 
 def encode_gripper_state(state: GripperState) -> dict:

@@ -39,3 +39,8 @@ class GripperError(DeviceError):
 
 class ArmProtocolError(ArmError):
     """An arm node sent a message that does not follow docs/protocol.md."""
+
+
+class ArmUntrustedError(ArmError):
+    """The arm's messages cannot be trusted: joint state not finite, outside the limits, jumping,
+    going back in time, or a trajectory status out of sequence or contradicting the joints."""

@@ -6,12 +6,22 @@ the calling thread until the trajectory ends, watching the node all along: a van
 liveliness token or joint state that stops coming is ``ArmLostError`` (and a stop is sent,
 in case the node still listens), a trajectory that overruns its duration by
 ``trajectory_margin_s`` is stopped and fails.
+
+Trust (docs/protocol.md "Trust"): a trajectory status counts only when it carries the id this
+client issued (``{client_id}-{random nonce}-{n}``, a fresh nonce per client) and a ``seq``
+higher than the last one counted; with a :class:`~placebot.devices.joint_trust.JointTrust`
+every joint state must be plausible (finite, within the limits, continuous, time going
+forward), else it is dropped and the arm is untrusted for ``trust.hold_s``: a motion is then
+stopped and ends :class:`ArmUntrustedError`, as does reading the joints. A ``done`` whose next
+joint state is still moving, or not at the goal, stops the arm too. Who may publish on the
+arm's keys at all is Zenoh's access control (:mod:`placebot.security.zenoh_security`).
 """
 
 from __future__ import annotations
 
 import itertools
 import logging
+import secrets
 import threading
 import time
 from collections.abc import Callable
@@ -28,7 +38,15 @@ from placebot.devices.arm_protocol import (
     decode_trajectory_status,
     encode_trajectory_request,
 )
-from placebot.devices.errors import ArmLostError, ArmProtocolError, DeviceError, ExecutionError, StoppedError
+from placebot.devices.errors import (
+    ArmLostError,
+    ArmProtocolError,
+    ArmUntrustedError,
+    DeviceError,
+    ExecutionError,
+    StoppedError,
+)
+from placebot.devices.joint_trust import JointTrust
 from placebot.devices.registry import register_device
 from placebot.devices.trajectory import JointTrajectory
 from placebot.service.json_payload import dumps
@@ -65,6 +83,7 @@ class ZenohArm(Arm):
         trajectory_margin_s: float = 5.0,
         goal_tolerance_rad: float = 0.01,
         client_id: str = "placebot",
+        trust: JointTrust | None = None,
     ) -> None:
         check_timeouts(
             "ZenohArm",
@@ -86,13 +105,15 @@ class ZenohArm(Arm):
         self._command_timeout_s = float(command_timeout_s)
         self._margin_s = float(trajectory_margin_s)
         self._goal_tol = float(goal_tolerance_rad)
-        self._client_id = client_id
+        self._client_id = f"{client_id}-{secrets.token_hex(4)}"
         self._ids = itertools.count(1)
+        self._trust = trust
+        self._untrusted: tuple[str, float] | None = None  # (why, monotonic time) of the last bad joint state
         self._cond = threading.Condition()
         self._alive = False
         self._state: JointState | None = None
         self._state_rx = -np.inf  # monotonic time the latest joint state arrived [s]
-        self._status: dict[str, tuple[str, str, float]] = {}  # id -> (state, message, monotonic rx time)
+        self._status: dict[str, tuple[str, str, float, int]] = {}  # id -> (state, message, monotonic rx, seq)
         self._warned: set[str] = set()
         self._subs = [
             session.declare_subscriber(self.keys.joint_state, self._on_joint_state),
@@ -112,20 +133,38 @@ class ZenohArm(Arm):
         except ArmProtocolError as exc:
             self._warn_once("joint state", exc)
             return
+        now = time.monotonic()
         with self._cond:
-            self._state, self._state_rx = st, time.monotonic()
+            why = None if self._trust is None else self._trust.check(st, self._state)
+            if why is None:
+                self._state, self._state_rx = st, now
+            else:
+                if self._untrusted is None or now - self._untrusted[1] > 1.0:
+                    log.warning("untrusted joint state from %s: %s", self.keys.base, why)
+                self._untrusted = (why, now)
             self._cond.notify_all()
 
     def _on_status(self, sample: Any) -> None:
         try:
-            tid, state, msg, _ = decode_trajectory_status(sample.payload.to_bytes())
+            tid, state, msg, _, seq = decode_trajectory_status(sample.payload.to_bytes())
         except ArmProtocolError as exc:
             self._warn_once("trajectory status", exc)
             return
         with self._cond:
-            if tid in self._status:
-                self._status[tid] = (state, msg, time.monotonic())
-                self._cond.notify_all()
+            old = self._status.get(tid)
+            if old is None or old[0] in TERMINAL_STATES or seq <= old[3]:
+                return  # not ours, already over, or a replay
+            self._status[tid] = (state, msg, time.monotonic(), seq)
+            self._cond.notify_all()
+
+    def untrusted(self, since_s: float = -np.inf) -> str | None:
+        """Why the arm is untrusted (a bad joint state since monotonic ``since_s`` [s] and within
+        ``trust.hold_s``), or None."""
+        with self._cond:
+            u = self._untrusted
+        if u is None or u[1] < since_s or self._trust is None or time.monotonic() - u[1] > self._trust.hold_s:
+            return None
+        return u[0]
 
     def _on_liveliness(self, sample: Any) -> None:
         alive = sample.kind == zenoh.SampleKind.PUT
@@ -156,6 +195,9 @@ class ZenohArm(Arm):
         return self.joint_state().joint_names
 
     def joint_state(self) -> JointState:
+        why = self.untrusted()
+        if why is not None:
+            raise ArmUntrustedError(f"the arm node's joint state on {self.keys.joint_state!r} is not trusted: {why}")
         with self._cond:
             st, age = self._state, time.monotonic() - self._state_rx
         if st is None:
@@ -190,7 +232,7 @@ class ZenohArm(Arm):
             )
         tid = f"{self._client_id}-{next(self._ids)}"
         with self._cond:
-            self._status[tid] = ("sent", "", time.monotonic())
+            self._status[tid] = ("sent", "", time.monotonic(), -1)
         try:
             return self._run(tid, trajectory, cancelled, on_sent)
         finally:
@@ -226,7 +268,7 @@ class ZenohArm(Arm):
         deadline = t_start + trajectory.duration_s + self._margin_s
         while True:
             with self._cond:
-                state, msg, rx = self._status[tid]
+                state, msg, rx, _ = self._status[tid]
                 alive, state_age = self._alive, time.monotonic() - self._state_rx
                 if state not in TERMINAL_STATES:
                     self._cond.wait(POLL_S)
@@ -240,6 +282,10 @@ class ZenohArm(Arm):
                 raise ArmLostError(
                     f"the arm node {self.keys.base!r} went away during trajectory {tid} (its liveliness token vanished)"
                 )
+            why = self.untrusted(t_start)
+            if why is not None:
+                self.stop(f"untrusted joint state during trajectory {tid}")
+                raise ArmUntrustedError(f"the arm was stopped during trajectory {tid}: untrusted joint state: {why}")
             if state_age > self._jst_timeout_s:
                 self.stop(f"no joint state during trajectory {tid}")
                 raise ArmLostError(
@@ -256,7 +302,11 @@ class ZenohArm(Arm):
             raise ExecutionError(f"the arm node failed trajectory {tid}: {msg or 'no reason given'}")
         if state == "stopped":
             raise StoppedError(f"trajectory {tid} was stopped on the arm: {msg or 'no reason given'}")
-        self._check_goal(tid, trajectory, rx)
+        try:
+            self._check_goal(tid, trajectory, rx)
+        except (ExecutionError, ArmUntrustedError):
+            self.stop(f"trajectory {tid} reported done but the arm is not at rest at its goal")
+            raise
         return TrajectoryOutcome(tid, "done", msg, time.monotonic() - t_start)
 
     def _check_goal(self, tid: str, trajectory: JointTrajectory, done_rx: float) -> None:
@@ -268,7 +318,11 @@ class ZenohArm(Arm):
                 if left <= 0:
                     raise ArmLostError(f"no joint state from {self.keys.base!r} after trajectory {tid} ended")
                 self._cond.wait(min(left, POLL_S))
-            q = self._state.position_rad  # type: ignore[union-attr]
+            st = self._state
+        assert st is not None
+        if st.moving and st.trajectory_id == tid:
+            raise ArmUntrustedError(f"trajectory {tid} was reported done while the arm still moves along it")
+        q = st.position_rad
         err = float(np.max(np.abs(q - trajectory.position_rad[-1])))
         if err > self._goal_tol:
             raise ExecutionError(

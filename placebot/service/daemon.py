@@ -22,6 +22,7 @@ from typing import Any
 from placebot.devices.arm import Arm
 from placebot.devices.commander_watch import Heartbeat
 from placebot.devices.gripper import Gripper
+from placebot.devices.joint_trust import JointTrust
 from placebot.devices.registry import make_device
 from placebot.features import FEATURE_VERSION
 from placebot.io.shutdown import ShutdownRequest
@@ -46,6 +47,14 @@ from placebot.service.zenoh_session import open_session
 log = logging.getLogger(__name__)
 
 TICK_S = 0.1
+
+
+def arm_trust() -> JointTrust:
+    """The plausibility checks of the Viper s850's joint states (its URDF limits)."""
+    from placebot.motion.robot_model import RobotModel
+
+    lim = RobotModel().limits
+    return JointTrust(tuple(lim.names), lim.lower, lim.upper, lim.velocity)
 
 
 class Daemon:
@@ -105,6 +114,7 @@ class Daemon:
                 trajectory_margin_s=a.trajectory_margin_s,
                 goal_tolerance_rad=a.goal_tolerance_rad,
                 client_id=f"{cfg.zenoh.prefix}-daemon",
+                trust=arm_trust(),
             )
             self.gripper = make_device(
                 "gripper",

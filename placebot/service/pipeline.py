@@ -18,7 +18,7 @@ from typing import Any
 import numpy as np
 
 from placebot.devices.arm import Arm
-from placebot.devices.errors import ArmLostError
+from placebot.devices.errors import ArmLostError, ArmUntrustedError
 from placebot.devices.gripper import Gripper
 from placebot.physics.config import StabilityConfig
 from placebot.ranking import RankedPlacement, Verification
@@ -121,6 +121,8 @@ class PlacePipeline:
             except ArmLostError as exc:
                 if req.execute:
                     raise RequestError("arm_lost", str(exc)) from exc
+            except ArmUntrustedError as exc:  # never plan from joints that cannot be trusted
+                raise RequestError("arm_untrusted", str(exc), req.request_id) from exc
         return np.radians(self.config.planning.start_joints_deg), "start_joints_deg"
 
     def preload(self, pair: str) -> None:

@@ -6,7 +6,7 @@ import time
 from collections.abc import Callable
 
 from placebot.devices.arm import Arm
-from placebot.devices.errors import ArmLostError, DeviceError, StoppedError
+from placebot.devices.errors import ArmLostError, ArmUntrustedError, DeviceError, StoppedError
 from placebot.devices.gripper import Gripper
 from placebot.service.errors import RequestError
 from placebot.service.planner import GripperStep, PlaceMotion, TrajectoryStep
@@ -21,7 +21,7 @@ def execute_stage(
 ) -> list[dict]:
     """Run every step; return one record per step (``name``, ``kind``, ``duration_s``,
     ``trajectory_id``). Device failures become ``RequestError`` with the codes ``stopped``,
-    ``arm_lost`` and ``execution_failed``; ``cancelled()`` is polled during motion and
+    ``arm_lost``, ``arm_untrusted`` and ``execution_failed``; ``cancelled()`` is polled during motion and
     between steps."""
     records: list[dict] = []
     sent = False
@@ -59,6 +59,8 @@ def execute_stage(
         raise RequestError("stopped", f"motion stopped: {exc}") from exc
     except ArmLostError as exc:
         raise RequestError("arm_lost", str(exc)) from exc
+    except ArmUntrustedError as exc:
+        raise RequestError("arm_untrusted", str(exc)) from exc
     except DeviceError as exc:
         raise RequestError("execution_failed", str(exc)) from exc
     return records
