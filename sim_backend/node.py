@@ -45,9 +45,9 @@ from placebot.devices.arm_protocol import (
     node_error,
 )
 from placebot.devices.commander_watch import CommanderWatch
+from placebot.io.json_payload import PayloadError, dumps, loads
 from placebot.io.shutdown import ShutdownRequest
 from placebot.service.config import ZenohSettings
-from placebot.service.json_payload import PayloadError, dumps, loads
 from placebot.service.zenoh_session import open_session
 from placebot.shapes.registry import get_shape
 from sim_backend.cell import SimCell, TrajectoryEvent

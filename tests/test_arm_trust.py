@@ -16,9 +16,9 @@ from placebot.devices.arm import JointState
 from placebot.devices.errors import ArmUntrustedError, ExecutionError
 from placebot.devices.joint_trust import JointTrust
 from placebot.devices.zenoh_arm import ZenohArm
+from placebot.io.json_payload import dumps, loads
 from placebot.motion.limits import VIPER_S850_JOINT_NAMES
 from placebot.service.daemon import arm_trust
-from placebot.service.json_payload import dumps, loads
 
 NAMES = VIPER_S850_JOINT_NAMES
 

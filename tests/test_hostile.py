@@ -13,7 +13,7 @@ from concurrent.futures import ThreadPoolExecutor
 import pytest
 from service_harness import DaemonProcess, free_port, session, toml_config
 
-from placebot.service.json_payload import dumps, loads
+from placebot.io.json_payload import dumps, loads
 
 pytestmark = pytest.mark.slow
 

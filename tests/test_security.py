@@ -17,13 +17,13 @@ from cryptography import x509
 from cryptography.hazmat.primitives.asymmetric import ec
 from service_harness import DaemonProcess, free_port
 
+from placebot.io.json_payload import dumps, loads
 from placebot.security.certs import init_cell
 from placebot.security.config import SecurityConfig
 from placebot.security.errors import SecurityError
 from placebot.security.zenoh_security import check_listen, request_identity
 from placebot.service.config import ZenohSettings, load_config
 from placebot.service.errors import ServiceConfigError
-from placebot.service.json_payload import dumps, loads
 from placebot.service.zenoh_session import open_session, zenoh_config
 
 P = "sec"

@@ -49,7 +49,7 @@ from placebot.devices.errors import (
 from placebot.devices.joint_trust import JointTrust
 from placebot.devices.registry import register_device
 from placebot.devices.trajectory import JointTrajectory
-from placebot.service.json_payload import dumps
+from placebot.io.json_payload import dumps
 
 log = logging.getLogger(__name__)
 
@@ -282,10 +282,10 @@ class ZenohArm(Arm):
                 raise ArmLostError(
                     f"the arm node {self.keys.base!r} went away during trajectory {tid} (its liveliness token vanished)"
                 )
-            why = self.untrusted(t_start)
-            if why is not None:
+            bad = self.untrusted(t_start)
+            if bad is not None:
                 self.stop(f"untrusted joint state during trajectory {tid}")
-                raise ArmUntrustedError(f"the arm was stopped during trajectory {tid}: untrusted joint state: {why}")
+                raise ArmUntrustedError(f"the arm was stopped during trajectory {tid}: untrusted joint state: {bad}")
             if state_age > self._jst_timeout_s:
                 self.stop(f"no joint state during trajectory {tid}")
                 raise ArmLostError(

@@ -60,8 +60,8 @@ class SecurityConfig(BaseModel):
     gossip: bool = False
     shared_memory: bool = False
     allow_insecure: bool = False
-    rate_limit_per_s: float = Field(20.0, ge=0, allow_inf_nan=False)
-    rate_burst: int = Field(40, ge=1, le=100000)
+    rate_limit_per_s: float = Field(default=20.0, ge=0, allow_inf_nan=False)
+    rate_burst: int = Field(default=40, ge=1, le=100000)
 
     @field_validator("certs_dir", "users_file", mode="before")
     @classmethod
@@ -115,7 +115,7 @@ class SecurityConfig(BaseModel):
             raise SecurityError(f"[security] must be a table, got {table!r}")
         t = {k: list(v) if isinstance(v, list) else v for k, v in table.items()}
         try:
-            cfg = cls(**t)
+            cfg = cls.model_validate(t)
         except ValidationError as exc:
             raise SecurityError(describe(exc)) from None
         if base_dir is not None:

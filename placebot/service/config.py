@@ -356,7 +356,7 @@ class DaemonConfig:
     arm: ArmSettings = field(default_factory=ArmSettings)
     planning: PlanningSettings = field(default_factory=PlanningSettings)
     client: ClientSettings = field(default_factory=ClientSettings)
-    security: SecurityConfig = field(default_factory=SecurityConfig)
+    security: SecurityConfig = field(default_factory=lambda: SecurityConfig())
     areas: tuple[AreaSettings, ...] = field(default_factory=default_areas)
     base_dir: Path | None = None  # the folder of the file, for relative paths
     source: str = "built-in defaults"
