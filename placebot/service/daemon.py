@@ -47,6 +47,8 @@ from placebot.service.zenoh_session import open_session
 log = logging.getLogger(__name__)
 
 TICK_S = 0.1
+WORKER_STALL_S = 120.0
+"""A request whose stage has not changed for this long [s] counts as a hung worker."""
 
 
 def arm_trust() -> JointTrust:
@@ -256,8 +258,11 @@ class Daemon:
             log.debug("status not published: %s", exc)
 
     def healthy(self) -> bool:
-        """The main loop (or the start-up) turned within the last second or watchdog period."""
-        return not self._closed and time.monotonic() - self._heartbeat < max(1.0, 10 * TICK_S)
+        """The main loop (or the start-up) turned within the last second, and the worker is
+        alive and its request in flight (if any) reached a new stage within ``WORKER_STALL_S``."""
+        if self._closed or time.monotonic() - self._heartbeat >= max(1.0, 10 * TICK_S):
+            return False
+        return self.worker is None or not self.worker.stalled(WORKER_STALL_S)
 
     # --- the main loop and shutdown -----------------------------------------------------------
     def request_shutdown(self, reason: str) -> None:

@@ -48,6 +48,7 @@ class Worker:
         self._idle = threading.Event()
         self._idle.set()
         self.served = 0
+        self._progress_s = time.monotonic()  # the last job start, stage change or reply [s, monotonic]
         self._thread = threading.Thread(target=self._loop, name="placebot-worker", daemon=True)
 
     # --- state --------------------------------------------------------------------------------
@@ -66,9 +67,17 @@ class Worker:
             rid = self._in_flight.request_id if self._in_flight is not None else None
             return rid, self._stage, self._queue.qsize()
 
+    def stalled(self, limit_s: float) -> bool:
+        """The worker thread died, or a request in flight made no progress (a new stage) for
+        ``limit_s`` [s]: the systemd watchdog is then no longer fed."""
+        with self._lock:
+            busy, since = self._in_flight is not None, time.monotonic() - self._progress_s
+        return (self._thread.ident is not None and not self._thread.is_alive()) or (busy and since > limit_s)
+
     def _set_stage(self, stage: str | None) -> None:
         with self._lock:
             self._stage = stage
+            self._progress_s = time.monotonic()
         self._on_change()
 
     def _abort_reason(self, job: Job) -> str | None:
@@ -155,6 +164,7 @@ class Worker:
             with self._lock:
                 self._in_flight = job
                 self._idle.clear()
+                self._progress_s = time.monotonic()
             self._on_change()
             try:
                 self._serve(job)
