@@ -40,7 +40,7 @@ def cell(tmp_path_factory):
 
 
 def _sec(cell: Path, **kw) -> SecurityConfig:
-    kw.setdefault("certs_dir", cell / "certs")
+    kw.setdefault("certs_dir", str(cell / "certs"))
     return SecurityConfig(clients=("operator", "viewer"), execute_clients=("operator",), **kw)
 
 
@@ -94,7 +94,9 @@ def tls(cell):
 def test_peers_with_the_cells_certificates_connect_others_cannot(cell, tls):
     net = tls[0]
     assert _wait_peers(net.daemon, 3) == 3
-    stranger = net.peer("viewer", SecurityConfig(certs_dir=cell / "other", clients=("viewer",), execute_clients=()))
+    stranger = net.peer(
+        "viewer", SecurityConfig(certs_dir=str(cell / "other"), clients=("viewer",), execute_clients=())
+    )
     plain = zenoh.Config()
     plain.insert_json5("connect/endpoints", json.dumps(["tcp/" + net.endpoint.split("/", 1)[1]]))
     plain.insert_json5("scouting/multicast/enabled", "false")
@@ -172,11 +174,13 @@ def test_a_client_asks_on_its_own_key_and_cannot_answer_place(tls):
 
 
 def test_user_password_authentication(cell):
-    sec = SecurityConfig(certs_dir=None, users_file=cell / "users", clients=("viewer",), execute_clients=())
+    sec = SecurityConfig(users_file=str(cell / "users"), clients=("viewer",), execute_clients=())
     net = Net(sec, proto="tcp")
     try:
         good = net.peer("viewer")
-        bad = net.peer("viewer", SecurityConfig(users_file=cell / "wrong", clients=("viewer",), execute_clients=()))
+        bad = net.peer(
+            "viewer", SecurityConfig(users_file=str(cell / "wrong"), clients=("viewer",), execute_clients=())
+        )
         assert _wait_peers(good, 1) == 1
         time.sleep(0.5)
         assert _peers(bad) == 0 and _peers(net.daemon) == 1
@@ -203,17 +207,17 @@ def test_the_listen_policy(cell):
     with pytest.raises(SecurityError, match=r"refusing to listen on \['tcp/0.0.0.0:7447'\] without TLS and access"):
         check_listen(("tcp/0.0.0.0:7447",), sec)
     with pytest.raises(SecurityError, match=r"refusing to listen on \['tls/10.0.0.2:7447'\]"):
-        check_listen(("tls/10.0.0.2:7447",), SecurityConfig(certs_dir=cell / "certs", acl=False))
+        check_listen(("tls/10.0.0.2:7447",), SecurityConfig(certs_dir=str(cell / "certs"), acl=False))
     assert check_listen(("tcp/0.0.0.0:7447",), SecurityConfig(allow_insecure=True)) == ["tcp/0.0.0.0:7447"]
 
 
 def test_security_table_errors(tmp_path):
     for table, message in (
-        ("bogus = 1", "unknown key 'bogus' in [security]; valid keys: 'certs_dir', "),
-        ("rate_burst = 0", "security.rate_burst: Input should be greater than or equal to 1, got 0"),
+        ("bogus = 1", "[security] unknown key(s) 'bogus' in [security]; valid keys: 'certs_dir', 'users_file', "),
+        ("rate_burst = 0", "[security] SecurityConfig.rate_burst must be an integer in [1, 100000], got 0"),
         ('execute_clients = ["x"]', "security.execute_clients 'x' are not in security.clients 'operator'"),
-        ('clients = ["a b"]', "security.clients: an identity must be a name of letters, digits, '-' and '_' (1-64)"),
-        ('acl = "yes"', "security.acl: Input should be a valid boolean, got 'yes'"),
+        ('clients = ["a b"]', "an identity must be a name of letters, digits, '-' and '_' (1-64), got 'a b'"),
+        ('acl = "yes"', "[security] SecurityConfig.acl must be true or false, got 'yes'"),
     ):
         path = tmp_path / "placebot.toml"
         path.write_text(f"[security]\n{table}\n")
@@ -222,7 +226,7 @@ def test_security_table_errors(tmp_path):
         assert message in str(info.value), str(info.value)
     path.write_text('[security]\ncerts_dir = "certs"\nrate_limit_per_s = 5\n')
     cfg = load_config(path).security
-    assert cfg.certs_dir == tmp_path / "certs" and cfg.rate_limit_per_s == 5.0
+    assert cfg.certs_dir == str(tmp_path / "certs") and cfg.rate_limit_per_s == 5.0
 
 
 def test_security_init_writes_a_ca_and_node_certificates(tmp_path, capsys):
@@ -244,7 +248,7 @@ def test_security_init_writes_a_ca_and_node_certificates(tmp_path, capsys):
     main(["security", "init", "--out", str(out), "--node", "viewer"])  # the same CA signs a new node
     x509.load_pem_x509_certificate((out / "viewer.pem").read_bytes()).verify_directly_issued_by(ca)
     with pytest.raises(SecurityError, match=r"the certificate file .*nobody\.pem is missing: run `placebot security"):
-        _open(SecurityConfig(certs_dir=out, clients=("nobody",), execute_clients=()), "nobody")
+        _open(SecurityConfig(certs_dir=str(out), clients=("nobody",), execute_clients=()), "nobody")
 
 
 # --- the daemon -----------------------------------------------------------------------------------
@@ -282,7 +286,7 @@ def test_the_daemon_with_security(cell, tmp_path):
         assert _ask(viewer, f"{P}/place/by/operator", req, 2.0) == []  # impersonation never reaches the daemon
         codes = [_ask(viewer, f"{P}/place/by/viewer", {"object": "?"})[0]["error"]["code"] for _ in range(6)]
         assert codes[0] == "bad_request" and "rate_limited" in codes, codes  # 3 at once, 2 per second
-        other = SecurityConfig(certs_dir=cell / "other", clients=("viewer",), execute_clients=())
+        other = SecurityConfig(certs_dir=str(cell / "other"), clients=("viewer",), execute_clients=())
         stranger = _open(other, "viewer", connect=ep)
         assert _ask(stranger, f"{P}/place/by/viewer", req, 2.0) == []  # its TLS handshake fails
         stranger.close()

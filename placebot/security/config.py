@@ -4,10 +4,10 @@ Identities: the daemon is ``daemon``, the arm node is its node name (``arm.node`
 ``arm``), a client is ``client_identity`` (default ``operator``). An identity is the common
 name of its certificate (mutual TLS, ``certs_dir``) or its user name (``users_file``).
 
-- ``certs_dir``: the folder ``placebot security init --out DIR`` wrote: ``ca.pem`` (the cell's
+- ``certs_dir`` ("" for none): the folder ``placebot security init --out DIR`` wrote: ``ca.pem`` (the cell's
   CA) and ``IDENTITY.pem`` / ``IDENTITY.key`` per node. Given, every ``tls/`` endpoint runs
   mutual TLS: both sides show a certificate signed by the cell's CA.
-- ``users_file``: ``user:password`` lines (Zenoh's user/password authentication, where TLS is
+- ``users_file`` ("" for none): ``user:password`` lines (Zenoh's user/password authentication, where TLS is
   not wanted); a process logs in as its identity with the password on its line.
 - ``acl`` (default true): with TLS or users, Zenoh's access control is generated from the roles
   (:mod:`placebot.security.zenoh_security`): only the daemon may command the arm node and the
@@ -30,10 +30,11 @@ import re
 from pathlib import Path
 from typing import Any
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import field_validator
 
 from placebot.errors import choices
 from placebot.security.errors import SecurityError
+from placebot.validation.config_model import Bool, ConfigModel, Field, Float, Int, Str
 
 DAEMON_IDENTITY = "daemon"
 _ID_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_\-]{0,63}$")
@@ -45,32 +46,23 @@ def check_identity(value: object, what: str) -> str:
     return value
 
 
-class SecurityConfig(BaseModel):
+class SecurityConfig(ConfigModel):
     """The ``[security]`` table (module doc). Paths are as given (the loader makes relative
-    ones relative to the configuration file's folder)."""
+    ones relative to the configuration file's folder: :meth:`relative_to`)."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
+    config_error = SecurityError
 
-    certs_dir: Path | None = None
-    users_file: Path | None = None
-    acl: bool = True
-    client_identity: str = "operator"
-    clients: tuple[str, ...] = ("operator",)
-    execute_clients: tuple[str, ...] = ("operator",)
-    gossip: bool = False
-    shared_memory: bool = False
-    allow_insecure: bool = False
-    rate_limit_per_s: float = Field(default=20.0, ge=0, allow_inf_nan=False)
-    rate_burst: int = Field(default=40, ge=1, le=100000)
-
-    @field_validator("certs_dir", "users_file", mode="before")
-    @classmethod
-    def _path(cls, v: Any) -> Any:
-        if v is None or isinstance(v, Path):
-            return v
-        if not isinstance(v, str) or not v:
-            raise ValueError(f"must be a path (a non-empty string), got {v!r}")
-        return Path(v)
+    certs_dir: Str = ""
+    users_file: Str = ""
+    acl: Bool = True
+    client_identity: Str = "operator"
+    clients: tuple[Str, ...] = ("operator",)
+    execute_clients: tuple[Str, ...] = ("operator",)
+    gossip: Bool = False
+    shared_memory: Bool = False
+    allow_insecure: Bool = False
+    rate_limit_per_s: Float = Field(20.0, ge=0)
+    rate_burst: Int = Field(40, ge=1, le=100000)
 
     @field_validator("clients", "execute_clients", mode="before")
     @classmethod
@@ -84,11 +76,6 @@ class SecurityConfig(BaseModel):
     def _identity(cls, v: Any) -> Any:
         return check_identity(v, "client_identity")
 
-    @field_validator("rate_limit_per_s", mode="before")
-    @classmethod
-    def _rate(cls, v: Any) -> Any:
-        return float(v) if isinstance(v, int) and not isinstance(v, bool) else v
-
     def model_post_init(self, _context: Any) -> None:
         extra = sorted(set(self.execute_clients) - set(self.clients))
         if extra:
@@ -99,44 +86,32 @@ class SecurityConfig(BaseModel):
             raise SecurityError(f"security.clients must not name the daemon's identity {DAEMON_IDENTITY!r}")
 
     @property
+    def certs_path(self) -> Path | None:
+        """``certs_dir`` as a path; None when empty (no TLS)."""
+        return Path(self.certs_dir) if self.certs_dir else None
+
+    @property
+    def users_path(self) -> Path | None:
+        """``users_file`` as a path; None when empty (no user/password)."""
+        return Path(self.users_file) if self.users_file else None
+
+    @property
     def authenticated(self) -> bool:
         """TLS or user/password authentication is configured."""
-        return self.certs_dir is not None or self.users_file is not None
+        return bool(self.certs_dir or self.users_file)
 
     @property
     def enforced(self) -> bool:
         """Peers authenticate and the generated ACL filters what they may do."""
         return self.authenticated and self.acl
 
-    @classmethod
-    def from_table(cls, table: object, base_dir: Path | None = None) -> SecurityConfig:
-        """The model of a parsed ``[security]`` table; errors name the key and what it accepts."""
-        if not isinstance(table, dict):
-            raise SecurityError(f"[security] must be a table, got {table!r}")
-        t = {k: list(v) if isinstance(v, list) else v for k, v in table.items()}
-        try:
-            cfg = cls.model_validate(t)
-        except ValidationError as exc:
-            raise SecurityError(describe(exc)) from None
-        if base_dir is not None:
-            rel = {
-                k: base_dir / p
-                for k in ("certs_dir", "users_file")
-                if (p := getattr(cfg, k)) is not None and not p.is_absolute()
-            }
-            cfg = cfg.model_copy(update=rel)
-        return cfg
-
-
-def describe(exc: ValidationError) -> str:
-    """One line per error: ``security.KEY: what is wrong`` (unknown keys list the valid ones)."""
-    lines = []
-    for e in exc.errors():
-        key = ".".join(str(x) for x in e["loc"]) or "(table)"
-        if e["type"] == "extra_forbidden":
-            lines.append(f"unknown key {key!r} in [security]; valid keys: {choices(SecurityConfig.model_fields)}")
-        else:
-            msg = e["msg"].removeprefix("Value error, ")
-            got = "" if e["type"] == "value_error" else f", got {e.get('input')!r}"
-            lines.append(f"security.{key}: {msg}{got}")
-    return "; ".join(lines)
+    def relative_to(self, base_dir: Path | None) -> SecurityConfig:
+        """Relative ``certs_dir`` and ``users_file`` taken relative to ``base_dir``."""
+        if base_dir is None:
+            return self
+        rel = {
+            k: str(base_dir / v)
+            for k in ("certs_dir", "users_file")
+            if (v := getattr(self, k)) and not Path(v).is_absolute()
+        }
+        return self.replace(**rel) if rel else self

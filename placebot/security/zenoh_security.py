@@ -69,8 +69,8 @@ def apply_security(cfg: Any, sec: SecurityConfig, identity: str, prefix: str, ar
     """Set the security of the process ``identity`` on the ``zenoh.Config`` ``cfg`` (module doc)."""
     _set(cfg, "transport/shared_memory/enabled", sec.shared_memory)
     _set(cfg, "scouting/gossip/enabled", sec.gossip)
-    if sec.certs_dir is not None:
-        ca, cert, key = (str(p) for p in cert_paths(sec.certs_dir, identity))
+    if sec.certs_path is not None:
+        ca, cert, key = (str(p) for p in cert_paths(sec.certs_path, identity))
         for k, v in (
             ("root_ca_certificate", ca),
             ("listen_certificate", cert),
@@ -81,19 +81,19 @@ def apply_security(cfg: Any, sec: SecurityConfig, identity: str, prefix: str, ar
             ("verify_name_on_connect", False),
         ):
             _set(cfg, f"transport/link/tls/{k}", v)
-    if sec.users_file is not None:
+    if sec.users_path is not None:
         _set(cfg, "transport/auth/usrpwd/user", identity)
-        _set(cfg, "transport/auth/usrpwd/password", read_password(sec.users_file, identity))
-        _set(cfg, "transport/auth/usrpwd/dictionary_file", str(sec.users_file))
+        _set(cfg, "transport/auth/usrpwd/password", read_password(sec.users_path, identity))
+        _set(cfg, "transport/auth/usrpwd/dictionary_file", str(sec.users_path))
     if sec.enforced:
         _set(cfg, "access_control", acl_config(sec, prefix, arm_node))
 
 
 def _subject(sec: SecurityConfig, sid: str, names: list[str]) -> dict[str, Any]:
     s: dict[str, Any] = {"id": sid}
-    if sec.certs_dir is not None:
+    if sec.certs_path is not None:
         s["cert_common_names"] = names
-    if sec.users_file is not None:
+    if sec.users_path is not None:
         s["usernames"] = names
     return s
 
@@ -179,7 +179,7 @@ def _loopback(endpoint: str) -> bool:
 def check_listen(listen: tuple[str, ...] | list[str], sec: SecurityConfig) -> list[str]:
     """Refuse (:class:`SecurityError`) to listen beyond loopback without TLS and the ACL, unless
     ``allow_insecure``; the endpoints that are exposed insecurely (for the warning)."""
-    secure = sec.certs_dir is not None and sec.acl
+    secure = sec.certs_path is not None and sec.acl
     exposed = [e for e in listen if not _loopback(e) and not (secure and e.split("/", 1)[0] in ("tls", "quic"))]
     if exposed and not sec.allow_insecure:
         raise SecurityError(
