@@ -61,8 +61,8 @@ class SecurityConfig(ConfigModel):
     gossip: Bool = False
     shared_memory: Bool = False
     allow_insecure: Bool = False
-    rate_limit_per_s: Float = Field(20.0, ge=0)
-    rate_burst: Int = Field(40, ge=1, le=100000)
+    rate_limit_per_s: Float = Field(default=20.0, ge=0)
+    rate_burst: Int = Field(default=40, ge=1, le=100000)
 
     @field_validator("clients", "execute_clients", mode="before")
     @classmethod
