@@ -66,7 +66,7 @@ def test_a_trajectory_runs_to_its_end(cell):
 def test_the_node_refuses_a_trajectory_that_does_not_start_at_the_joints(cell):
     _, arm, _ = cell
     with pytest.raises(
-        ExecutionError, match=r"the arm node rejected trajectory placebot-1: bad_trajectory: starts 0.5000 rad"
+        ExecutionError, match=r"the arm node rejected trajectory placebot-[0-9a-f]{8}-1: bad_trajectory: starts 0.5000 rad"
     ):
         arm.execute(ramp(np.full(6, 0.5), np.zeros(6)))
     with pytest.raises(ExecutionError, match=r"the trajectory's joints \['a', 'b'\] are not the arm's"):
@@ -76,7 +76,7 @@ def test_the_node_refuses_a_trajectory_that_does_not_start_at_the_joints(cell):
 def test_cancel_stops_the_arm(cell):
     node, arm, _ = cell
     t0 = time.monotonic()
-    with pytest.raises(StoppedError, match="trajectory placebot-1 was stopped by request"):
+    with pytest.raises(StoppedError, match="trajectory placebot-[0-9a-f]{8}-1 was stopped by request"):
         arm.execute(ramp(np.zeros(6), np.ones(6), duration_s=5.0), cancelled=lambda: time.monotonic() - t0 > 0.2)
     assert time.monotonic() - t0 < 1.0
     deadline = time.monotonic() + 2
@@ -98,7 +98,7 @@ def test_a_vanished_node_is_a_lost_arm(cell):
     node, arm, _ = cell
     threading.Timer(0.2, node.drop_token).start()
     with pytest.raises(
-        ArmLostError, match="went away during trajectory placebot-1 \\(its liveliness token vanished\\)"
+        ArmLostError, match="went away during trajectory placebot-[0-9a-f]{8}-1 \\(its liveliness token vanished\\)"
     ):
         arm.execute(ramp(np.zeros(6), np.ones(6), duration_s=5.0))
     assert not arm.is_alive()
@@ -111,7 +111,7 @@ def test_silent_joint_state_is_a_lost_arm(cell):
     threading.Timer(0.2, node.publish_state.clear).start()
     with pytest.raises(
         ArmLostError,
-        match=r"no joint state from 'dev\d+/arm' for 0\.\d+ s during trajectory placebot-1 \(limit 0.2 s\)",
+        match=r"no joint state from 'dev\d+/arm' for 0\.\d+ s during trajectory placebot-[0-9a-f]{8}-1 \(limit 0.2 s\)",
     ):
         arm.execute(ramp(np.zeros(6), np.ones(6), duration_s=5.0))
     with pytest.raises(ArmLostError, match=r"joint state on 'dev\d+/arm/joint_state' is \d+\.\d+ s old"):
@@ -122,7 +122,7 @@ def test_ending_off_target_fails(cell):
     node, arm, _ = cell
     node.end_offset_rad = 0.05
     with pytest.raises(
-        ExecutionError, match=r"trajectory placebot-1 ended 0.0500 rad from its last waypoint \(tolerance 0.01 rad\)"
+        ExecutionError, match=r"trajectory placebot-[0-9a-f]{8}-1 ended 0.0500 rad from its last waypoint \(tolerance 0.01 rad\)"
     ):
         arm.execute(ramp(np.zeros(6), np.full(6, 0.1), duration_s=0.1))
 
