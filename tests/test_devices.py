@@ -66,7 +66,8 @@ def test_a_trajectory_runs_to_its_end(cell):
 def test_the_node_refuses_a_trajectory_that_does_not_start_at_the_joints(cell):
     _, arm, _ = cell
     with pytest.raises(
-        ExecutionError, match=r"the arm node rejected trajectory placebot-[0-9a-f]{8}-1: bad_trajectory: starts 0.5000 rad"
+        ExecutionError,
+        match=r"the arm node rejected trajectory placebot-[0-9a-f]{8}-1: bad_trajectory: starts 0.5000 rad",
     ):
         arm.execute(ramp(np.full(6, 0.5), np.zeros(6)))
     with pytest.raises(ExecutionError, match=r"the trajectory's joints \['a', 'b'\] are not the arm's"):
@@ -122,7 +123,8 @@ def test_ending_off_target_fails(cell):
     node, arm, _ = cell
     node.end_offset_rad = 0.05
     with pytest.raises(
-        ExecutionError, match=r"trajectory placebot-[0-9a-f]{8}-1 ended 0.0500 rad from its last waypoint \(tolerance 0.01 rad\)"
+        ExecutionError,
+        match=r"trajectory placebot-[0-9a-f]{8}-1 ended 0.0500 rad from its last waypoint \(tolerance 0.01 rad\)",
     ):
         arm.execute(ramp(np.zeros(6), np.full(6, 0.1), duration_s=0.1))
 
