@@ -285,7 +285,7 @@ def test_the_daemon_with_security(cell, tmp_path):
         assert r["error"]["code"] == "no_arm"  # allowed; the daemon has no arm configured
         assert _ask(viewer, f"{P}/place/by/operator", req, 2.0) == []  # impersonation never reaches the daemon
         codes = [_ask(viewer, f"{P}/place/by/viewer", {"object": "?"})[0]["error"]["code"] for _ in range(6)]
-        assert codes[0] == "bad_request" and "rate_limited" in codes, codes  # 3 at once, 2 per second
+        assert codes[0] == "unknown_object" and "rate_limited" in codes, codes  # 3 at once, 2 per second
         other = SecurityConfig(certs_dir=str(cell / "other"), clients=("viewer",), execute_clients=())
         stranger = _open(other, "viewer", connect=ep)
         assert _ask(stranger, f"{P}/place/by/viewer", req, 2.0) == []  # its TLS handshake fails
