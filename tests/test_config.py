@@ -45,6 +45,7 @@ def test_every_key_of_the_shipped_file_reaches_a_model_field():
     for key, value in file_keys.items():
         assert model_keys[key] == value, key
     sections = {"zenoh", "service", "ranking", "verify", "arm", "planning", "client", "physics", "motion", "cell"}
+    sections |= {"security"}  # placebot/security/config.py
     assert set(SECTIONS) == sections and set(doc) == sections | {"areas", "sim"}
     # the areas: every one of the file, at the file's pose
     assert list(doc["areas"]) == list(setup.daemon.area_names)

@@ -28,6 +28,7 @@ sequence gap: lost frames) sends STOP and fails it. Nothing moves again until a 
 
 from __future__ import annotations
 
+import itertools
 import logging
 import threading
 import time
@@ -97,6 +98,7 @@ class ViperNode:
         self.link: ControllerLink | None = None
         self.info: wire.ControllerInfo | None = None
         self._fb: wire.Feedback | None = None
+        self._status_seq = itertools.count(1)  # every trajectory status carries a rising seq (the daemon's trust rule)
         self._active: _Active | None = None
         self._traj_no = 0
         self.gripper = GripperIO(config.gripper)
@@ -297,6 +299,7 @@ class ViperNode:
             msg["progress"] = progress
         if message:
             msg["message"] = message
+        msg["seq"] = next(self._status_seq)
         self._put("status", msg)
 
     def _send_stop(self, reason: int) -> None:

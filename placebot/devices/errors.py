@@ -69,3 +69,8 @@ class CameraError(DeviceError):
 class CameraProtocolError(CameraError):
     """A camera payload does not follow the frame format of docs/protocol.md (truncated,
     corrupt header, sizes that do not add up)."""
+
+
+class ArmUntrustedError(ArmError):
+    """The arm's messages cannot be trusted: joint state not finite, outside the limits, jumping,
+    going back in time, or a trajectory status out of sequence or contradicting the joints."""

@@ -26,6 +26,7 @@ from placebot.io.toml_file import read_toml
 from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
 from placebot.motion.planning.config import PlaceConfig
 from placebot.physics.config import StabilityConfig
+from placebot.security.config import SecurityConfig
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.registry import MESH_SUFFIXES, all_names
 from placebot.validation.config_model import Bool, ConfigModel, Field, Float, Int, Str
@@ -330,6 +331,7 @@ class DaemonConfig(ConfigModel):
     physics: StabilityConfig = Field(default_factory=StabilityConfig)
     motion: PlaceConfig = Field(default_factory=PlaceConfig)
     cell: CellLayout = Field(default_factory=CellLayout)
+    security: SecurityConfig = Field(default_factory=SecurityConfig)  # placebot/security/config.py
     areas: tuple[AreaSettings, ...] = Field(default_factory=default_areas)
     base_dir: Path | None = Field(None, exclude=True)  # the folder of the file, for relative paths
     source: str = Field("built-in defaults", exclude=True)
@@ -457,6 +459,8 @@ def config_from_dict(d: dict[str, Any], base_dir: Path | None = None, source: st
                 errors.append(str(exc))
     if errors:  # every bad section, not only the first
         raise ServiceConfigError("; ".join(errors))
+    if "security" in kwargs:  # its paths are relative to the file's folder
+        kwargs["security"] = kwargs["security"].relative_to(base_dir)
     if "start_joints_deg" not in d.get("planning", {}) and "cell" in kwargs:  # the ready pose, by default
         kwargs["planning"] = kwargs.get("planning", PlanningSettings()).replace(
             start_joints_deg=kwargs["cell"].ready_joints_deg
