@@ -9,11 +9,11 @@ Keys (docs/protocol.md, "The camera node"), under ``{prefix}/{camera}``:
 - ``{prefix}/sim/camera/ground_truth``: the last frame's depth, segmentation and poses
   (:mod:`sim_backend.camera_truth`).
 
-Rendering never holds up the physics: a replica of the cell lives in a PyBullet client of its
-own; for each frame the arm's joints and the object's and area's poses are copied from the
-stepping cell under its lock (microseconds), then the replica is rendered on the camera's
-thread (the replica is built on the first render). Queries that arrive while a frame
-renders are answered by the next one.
+Rendering never holds up the physics: a replica of the cell lives in a child process
+(:mod:`sim_backend.render_worker`, started on the first render); for each frame the arm's
+joints and the object's and area's poses are copied from the stepping cell under its lock
+(microseconds) and sent there. Queries that arrive while a frame renders are answered by the
+next one. Stream frames are rendered only while someone subscribes to ``stereo``.
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ from placebot.perception.config import CameraConfig
 from placebot.physics._pybullet import pb
 from sim_backend.camera_truth import encode_truth
 from sim_backend.cell import SimCell
-from sim_backend.stereo_camera import SimStereoCapture, render_stereo, whiten
+from sim_backend.stereo_camera import SimStereoCapture
 
 log = logging.getLogger(__name__)
 
@@ -70,7 +70,7 @@ def labels(cell: SimCell) -> dict[str, str]:
 
 class SimCameraNode:
     """Serves the camera keys on ``session`` for ``cell`` (stepped by another thread that holds
-    ``lock``); ``build_replica()`` makes the cell's twin the camera renders."""
+    ``lock``); ``make_worker()`` starts the renderer (:class:`~sim_backend.render_worker.RenderWorker`)."""
 
     def __init__(
         self,
@@ -79,13 +79,13 @@ class SimCameraNode:
         config: CameraConfig,
         cell: SimCell,
         lock: threading.Lock,
-        build_replica: Callable[[], SimCell],
+        make_worker: Callable[[], Any],
     ) -> None:
         self.cfg = config
         self.keys = CameraKeys(prefix=prefix, camera=config.node)
         self.session, self.cell, self.lock = session, cell, lock
-        self._build_replica = build_replica
-        self.replica: SimCell | None = None  # built on the first render, on the camera's thread
+        self._make_worker = make_worker
+        self.worker: Any = None  # started on the first render, on the camera's thread
         self._pending: list[Any] = []
         self._plock = threading.Lock()
         self._wake = threading.Event()
@@ -142,13 +142,11 @@ class SimCameraNode:
     # --- the camera thread ------------------------------------------------------------------
     def render(self) -> tuple[SimStereoCapture, dict[str, Any]]:
         """Render one frame of the cell as it is now (any thread but the stepping one)."""
-        if self.replica is None:
-            self.replica = self._build_replica()
-            whiten(self.replica.client_id)
+        if self.worker is None:
+            self.worker = self._make_worker()
         with self.lock:
             state = scene_state(self.cell)
-        apply_state(self.replica, state)
-        cap = render_stereo(self.replica.client_id, self.cfg, state["time_s"], self._seq)
+        cap: SimStereoCapture = self.worker.render(state, self._seq)
         self._seq += 1
         truth = {
             "seq": cap.frame.seq,
@@ -158,7 +156,7 @@ class SimCameraNode:
             "T_base_object": np.asarray(state["T_base_object"]).tolist(),
             "area": self.cell.area_name,
             "object": self.cell.obj.name,
-            "labels": labels(self.replica),
+            "labels": self.worker.labels,
             "render_s": cap.render_s,
         }
         return cap, truth
@@ -176,6 +174,9 @@ class SimCameraNode:
             with self._plock:
                 queries, self._pending = self._pending, []
             stream = period is not None and time.monotonic() >= next_pub
+            if stream and not queries and not self._pub.matching_status.matching:
+                next_pub = time.monotonic() + period  # type: ignore[operator]
+                continue  # nobody listens: render nothing
             if not queries and not stream:
                 continue
             try:
@@ -219,5 +220,5 @@ class SimCameraNode:
                 d.undeclare()
             except Exception as exc:
                 log.debug("undeclare: %s", exc)
-        if self.replica is not None:
-            self.replica.close()
+        if self.worker is not None:
+            self.worker.close()

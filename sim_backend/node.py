@@ -151,10 +151,11 @@ class SimNode:
         if not self.setup.camera.sim.enabled:
             return
         from sim_backend.camera_node import SimCameraNode
+        from sim_backend.render_worker import RenderWorker
 
         assert self.cell is not None
         self.camera = SimCameraNode(
-            self.session, self.setup.prefix, self.setup.camera, self.cell, self._lock, lambda: build_cell(self.setup)
+            self.session, self.setup.prefix, self.setup.camera, self.cell, self._lock, lambda: RenderWorker(self.setup)
         )
 
     # --- the sim thread -----------------------------------------------------------------------

@@ -51,7 +51,9 @@ class SimCameraSettings(_Model):
     """``[camera.sim]``: the simulated Bumblebee2 (sim_backend/stereo_camera.py)."""
 
     enabled: bool = Field(default=True, description="the simulated cell serves the camera keys")
-    stream_rate_hz: float = Field(default=0.1, ge=0.0, le=48.0, description="frames published [Hz]; 0: none")
+    stream_rate_hz: float = Field(
+        default=0.1, ge=0.0, le=48.0, description="frames published [Hz] while someone subscribes; 0: none"
+    )
     seed: int = Field(default=0, ge=0, description="seed of the sensor noise and the texture")
     noise_std: float = Field(default=1.5, ge=0.0, le=50.0, description="sensor noise [grey levels]")
     near_m: float = Field(default=0.1, gt=0.0, description="nearest rendered depth [m]")
@@ -122,9 +124,13 @@ class PerceptionConfig(_Model):
     cluster_eps_m: float = Field(default=0.02, gt=0.0, description="DBSCAN neighbourhood [m]")
     min_cluster_points: int = Field(default=60, ge=5)
     fit_distance_m: float = Field(default=0.01, gt=0.0, description="a point within this of the model is an inlier")
-    min_fitness: float = Field(default=0.75, gt=0.0, le=1.0, description="segment points explained by the model")
-    min_coverage: float = Field(default=0.35, ge=0.0, le=1.0, description="visible model points that were seen")
-    max_rmse_m: float = Field(default=0.006, gt=0.0)
+    min_fitness: float = Field(default=0.5, gt=0.0, le=1.0, description="segment points explained by the model")
+    min_coverage: float = Field(default=0.3, ge=0.0, le=1.0, description="visible model points that were seen")
+    max_rmse_m: float = Field(default=0.007, gt=0.0)
+    fit_parameters: bool = Field(default=True, description="fit the family's sizing parameter")
+    search_margin_m: float = Field(
+        default=0.1, gt=0.0, le=1.0, description="how far from its configured pose an area is looked for [m]"
+    )
     yaw_starts: int = Field(default=12, ge=1, le=72, description="starts of the multi-start registration")
     model_points: int = Field(default=4000, ge=200, le=50000, description="points sampled on each model")
     seed: int = Field(default=0, ge=0)
@@ -133,7 +139,7 @@ class PerceptionConfig(_Model):
     @classmethod
     def _odd(cls, v: int) -> int:
         if v % 2 == 0:
-            raise ValueError(f"perception.block_size must be odd, got {v}")
+            raise ValueError(f"must be odd, got {v}")
         return v
 
 

@@ -1,0 +1,74 @@
+"""The simulated camera's renderer in a child process: a replica of the cell in a PyBullet
+client of its own, posed from a snapshot of the stepping cell and rendered there, so that
+rendering (about a second of one core per frame) never holds the simulation's interpreter
+lock and the arm keeps real time.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+from typing import Any
+
+from sim_backend.config import SimSetup
+
+_CTX = mp.get_context("spawn")
+STARTUP_TIMEOUT_S = 120.0
+RENDER_TIMEOUT_S = 120.0
+
+
+def _serve(conn: Any, setup: SimSetup) -> None:  # pragma: no cover - runs in the child
+    from sim_backend.camera_node import apply_state, labels
+    from sim_backend.node import build_cell
+    from sim_backend.stereo_camera import render_stereo, whiten
+
+    replica = build_cell(setup)
+    whiten(replica.client_id)
+    conn.send(("ready", labels(replica)))
+    try:
+        while True:
+            msg = conn.recv()
+            if msg is None:
+                break
+            state, seq = msg
+            try:
+                apply_state(replica, state)
+                cap = render_stereo(replica.client_id, setup.camera, state["time_s"], seq)
+                conn.send(("ok", cap))
+            except Exception as exc:
+                conn.send(("error", f"{type(exc).__name__}: {exc}"))
+    finally:
+        replica.close()
+
+
+class RenderWorker:
+    """The child process; :meth:`render` blocks the calling thread (not the interpreter)."""
+
+    def __init__(self, setup: SimSetup) -> None:
+        self._conn, child = _CTX.Pipe()
+        self._proc = _CTX.Process(target=_serve, args=(child, setup), name="sim-camera-render", daemon=True)
+        self._proc.start()
+        child.close()
+        if not self._conn.poll(STARTUP_TIMEOUT_S):
+            self.close()
+            raise RuntimeError(f"the camera's render process did not start within {STARTUP_TIMEOUT_S:g} s")
+        _, self.labels = self._conn.recv()
+
+    def render(self, state: dict[str, Any], seq: int) -> Any:
+        self._conn.send((state, seq))
+        if not self._conn.poll(RENDER_TIMEOUT_S):
+            raise RuntimeError(f"the camera's render process gave no frame within {RENDER_TIMEOUT_S:g} s")
+        kind, value = self._conn.recv()
+        if kind != "ok":
+            raise RuntimeError(value)
+        return value
+
+    def close(self) -> None:
+        try:
+            self._conn.send(None)
+        except (OSError, ValueError):
+            pass
+        self._proc.join(timeout=10.0)
+        if self._proc.is_alive():
+            self._proc.terminate()
+            self._proc.join(timeout=5.0)
+        self._conn.close()
