@@ -10,7 +10,7 @@ Keys (docs/protocol.md, "The camera node"), under ``{prefix}/{camera}``:
   (:mod:`sim_backend.camera_truth`).
 
 Rendering never holds up the physics: a replica of the cell lives in a child process
-(:mod:`sim_backend.render_worker`, started on the first render); for each frame the arm's
+(:mod:`sim_backend.render_worker`, started with the node, niced); for each frame the arm's
 joints and the object's and area's poses are copied from the stepping cell under its lock
 (microseconds) and sent there. Queries that arrive while a frame renders are answered by the
 next one. Stream frames are rendered only while someone subscribes to ``stereo``.
@@ -85,7 +85,7 @@ class SimCameraNode:
         self.keys = CameraKeys(prefix=prefix, camera=config.node)
         self.session, self.cell, self.lock = session, cell, lock
         self._make_worker = make_worker
-        self.worker: Any = None  # started on the first render, on the camera's thread
+        self.worker: Any = None  # started on the camera's thread
         self._pending: list[Any] = []
         self._plock = threading.Lock()
         self._wake = threading.Event()
@@ -162,6 +162,10 @@ class SimCameraNode:
         return cap, truth
 
     def _loop(self) -> None:
+        try:  # start the renderer now, so that the first capture does not wait for it
+            self.worker = self._make_worker()
+        except Exception:
+            log.exception("the camera's renderer did not start; it is tried again on the first capture")
         rate = self.cfg.sim.stream_rate_hz
         period = 1.0 / rate if rate > 0 else None
         next_pub = time.monotonic() + (period or 0.0)
@@ -212,6 +216,8 @@ class SimCameraNode:
             self._closing.set()
             queries, self._pending = self._pending, []
         self._wake.set()
+        if self.worker is not None:
+            self.worker.close()  # a frame being rendered is dropped: the thread returns at once
         self._thread.join(timeout=10.0)
         for q in queries:
             self._error(q, "fault", "the camera shut down before the frame")
@@ -220,5 +226,3 @@ class SimCameraNode:
                 d.undeclare()
             except Exception as exc:
                 log.debug("undeclare: %s", exc)
-        if self.worker is not None:
-            self.worker.close()

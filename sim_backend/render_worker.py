@@ -12,11 +12,16 @@ from typing import Any
 from sim_backend.config import SimSetup
 
 _CTX = mp.get_context("spawn")
-STARTUP_TIMEOUT_S = 120.0
-RENDER_TIMEOUT_S = 120.0
+STARTUP_TIMEOUT_S = 600.0
+RENDER_TIMEOUT_S = 300.0
+NICENESS = 5
+"""The child runs this much nicer than the cell: on a busy machine the arm keeps its real time."""
 
 
 def _serve(conn: Any, setup: SimSetup) -> None:  # pragma: no cover - runs in the child
+    import os
+
+    os.nice(NICENESS)
     from sim_backend.camera_node import apply_state, labels
     from sim_backend.node import build_cell
     from sim_backend.stereo_camera import render_stereo, whiten
@@ -54,21 +59,23 @@ class RenderWorker:
         _, self.labels = self._conn.recv()
 
     def render(self, state: dict[str, Any], seq: int) -> Any:
-        self._conn.send((state, seq))
-        if not self._conn.poll(RENDER_TIMEOUT_S):
-            raise RuntimeError(f"the camera's render process gave no frame within {RENDER_TIMEOUT_S:g} s")
-        kind, value = self._conn.recv()
+        try:
+            self._conn.send((state, seq))
+            if not self._conn.poll(RENDER_TIMEOUT_S):
+                raise RuntimeError(f"the camera's render process gave no frame within {RENDER_TIMEOUT_S:g} s")
+            kind, value = self._conn.recv()
+        except (EOFError, OSError) as exc:
+            raise RuntimeError(f"the camera's render process ended: {exc}") from exc
         if kind != "ok":
             raise RuntimeError(value)
         return value
 
     def close(self) -> None:
-        try:
-            self._conn.send(None)
-        except (OSError, ValueError):
-            pass
-        self._proc.join(timeout=10.0)
+        """End the child at once (a frame being rendered is dropped)."""
         if self._proc.is_alive():
             self._proc.terminate()
+        self._proc.join(timeout=5.0)
+        if self._proc.is_alive():
+            self._proc.kill()
             self._proc.join(timeout=5.0)
         self._conn.close()

@@ -112,12 +112,17 @@ def textured_image(
     k: StereoIntrinsics,
     body_pose: Callable[[int, int], np.ndarray],
     seed: int,
+    textured: bool = True,
 ) -> np.ndarray:
     """Intensities (H,W) in [0, 255] of ``view``: shading times the albedo of each pixel's
-    point in its body's frame (``body_pose(uid, link)`` is ``T_base_body``)."""
+    point in its body's frame (``body_pose(uid, link)`` is ``T_base_body``); a uniform albedo
+    of 0.5 without ``textured``."""
     out = np.zeros(view.shade.shape, dtype=np.float32)
     seen = np.isfinite(view.depth_m)
     if not seen.any():
+        return out
+    if not textured:
+        out[seen] = 255.0 * (0.15 + 0.85 * view.shade[seen]) * 0.5
         return out
     p_base = pixel_points(view.depth_m, k, seen) @ T_base_cam[:3, :3].T + T_base_cam[:3, 3]
     keys = view.uid[seen].astype(np.int64) * 4096 + (view.link[seen] + 1)
@@ -165,7 +170,7 @@ def render_stereo(cid: int, cfg: CameraConfig, stamp_s: float, seq: int) -> SimS
     T_right[:3, 3] += T_left[:3, 0] * cfg.baseline_m
     pose = body_pose_fn(cid)
     views = [render_view(cid, T, cfg) for T in (T_left, T_right)]
-    imgs = [textured_image(v, T, k, pose, cfg.sim.seed) for v, T in zip(views, (T_left, T_right))]
+    imgs = [textured_image(v, T, k, pose, cfg.sim.seed, cfg.sim.textured) for v, T in zip(views, (T_left, T_right))]
     rng = np.random.default_rng([cfg.sim.seed, seq])
     out = []
     for img in imgs:

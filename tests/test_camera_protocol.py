@@ -174,6 +174,7 @@ def test_encoding_refuses_images_that_do_not_match():
 def test_capture_errors():
     assert decode_capture_error(encode_capture_error("busy", "one at a time")) == "busy: one at a time"
     assert decode_capture_error(b"\xff") == "an unreadable error reply (1 bytes)"
+    assert decode_capture_error(b"Timeout") == "an error reply that is not the camera's: 'Timeout'"
     with pytest.raises(CameraProtocolError, match="unknown capture error code 'oops'; valid: 'busy', 'fault'"):
         encode_capture_error("oops", "")
     assert set(CAPTURE_ERROR_CODES) == {"busy", "fault"}

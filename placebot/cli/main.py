@@ -14,6 +14,7 @@ from placebot.cli.dataset_cmd import DatasetCommand
 from placebot.cli.demo_cmd import DemoCommand
 from placebot.cli.evaluate_cmd import EvaluateCommand
 from placebot.cli.experiment_cmd import ExperimentCommand
+from placebot.cli.perceive_cmd import PerceiveCommand
 from placebot.cli.place_cmd import PlaceCommand
 from placebot.cli.plan_cmd import PlanCommand
 from placebot.cli.rank_cmd import RankCommand
@@ -37,6 +38,7 @@ COMMANDS: tuple[Command, ...] = (
     RobotCommand(),
     PlanCommand(),
     ExperimentCommand(),
+    PerceiveCommand(),
 )
 
 

@@ -296,4 +296,7 @@ def decode_capture_error(payload: bytes) -> str:
         err = json.loads(bytes(payload).decode("utf-8"))["error"]
         return f"{err['code']}: {err['message']}"
     except (UnicodeDecodeError, json.JSONDecodeError, KeyError, TypeError):
+        text = bytes(payload)[:200].decode("utf-8", "replace")
+        if text and text.isprintable() and "\ufffd" not in text:
+            return f"an error reply that is not the camera's: {text!r}"  # e.g. Zenoh's own "Timeout"
         return f"an unreadable error reply ({len(payload)} bytes)"

@@ -16,7 +16,7 @@ from placebot.errors import choices
 
 KINDS: dict[str, type] = {"arm": Arm, "gripper": Gripper, "camera": Camera}
 _REGISTRY: dict[str, dict[str, type]] = {k: {} for k in KINDS}
-_BUILTIN_MODULES = ("placebot.devices.zenoh_arm", "placebot.devices.zenoh_gripper")
+_BUILTIN_MODULES = ("placebot.devices.zenoh_arm", "placebot.devices.zenoh_gripper", "placebot.devices.zenoh_camera")
 
 C = TypeVar("C", bound=type)
 

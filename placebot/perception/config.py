@@ -56,6 +56,7 @@ class SimCameraSettings(_Model):
     )
     seed: int = Field(default=0, ge=0, description="seed of the sensor noise and the texture")
     noise_std: float = Field(default=1.5, ge=0.0, le=50.0, description="sensor noise [grey levels]")
+    textured: bool = Field(default=True, description="false: plain surfaces (the control that shows why texture)")
     near_m: float = Field(default=0.1, gt=0.0, description="nearest rendered depth [m]")
     far_m: float = Field(default=4.0, gt=0.0, description="farthest rendered depth [m]")
 

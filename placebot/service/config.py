@@ -23,6 +23,8 @@ from placebot.errors import choices
 from placebot.geometry.errors import PoseError
 from placebot.geometry.transforms import make_pose, rot_x, rot_y, rot_z, validate_pose
 from placebot.io.toml_file import read_toml
+from placebot.perception.config import CameraConfig, PerceptionConfig, camera_config, perception_config
+from placebot.perception.errors import PerceptionConfigError
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.registry import AREA_NAMES, MESH_SUFFIXES, OBJECT_NAMES
 from placebot.validation import check_int, check_positive
@@ -273,6 +275,9 @@ class ClientSettings:
         check_positive(self, "timeout_s", error=ServiceConfigError, what="a positive number of seconds")
 
 
+POSE_SOURCES: tuple[str, ...] = ("config", "camera")
+
+
 @dataclass(frozen=True, eq=False)
 class AreaSettings:
     """One placing area the daemon serves: its request name, its shape (a database area name
@@ -281,8 +286,14 @@ class AreaSettings:
     name: str
     shape: str
     T_base_area: np.ndarray
+    pose_source: str = "config"
+    """``config``: ``T_base_area`` is where it is; ``camera``: it is looked for there (placebot.perception)."""
 
     def __post_init__(self) -> None:
+        if self.pose_source not in POSE_SOURCES:
+            raise ServiceConfigError(
+                f"areas.{self.name}.pose_source must be one of {choices(POSE_SOURCES)}, got {self.pose_source!r}"
+            )
         if not isinstance(self.name, str) or not _KEY_RE.match(self.name) or "/" in self.name:
             raise ServiceConfigError(f"area name must be letters, digits, '-' or '_', got {self.name!r}")
         if not isinstance(self.shape, str) or not self.shape:
@@ -356,6 +367,8 @@ class DaemonConfig:
     planning: PlanningSettings = field(default_factory=PlanningSettings)
     client: ClientSettings = field(default_factory=ClientSettings)
     areas: tuple[AreaSettings, ...] = field(default_factory=default_areas)
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    perception: PerceptionConfig = field(default_factory=PerceptionConfig)
     base_dir: Path | None = None  # the folder of the file, for relative paths
     source: str = "built-in defaults"
 
@@ -404,7 +417,7 @@ _SECTIONS: dict[str, type] = {
     "planning": PlanningSettings,
     "client": ClientSettings,
 }
-_AREA_KEYS = ("shape", "position_m", "rpy_deg", "T_base_area")
+_AREA_KEYS = ("shape", "position_m", "rpy_deg", "T_base_area", "pose_source")
 
 
 def _section(cls: type, name: str, table: object) -> Any:
@@ -437,13 +450,12 @@ def _area(name: str, table: object, base_dir: Path | None) -> AreaSettings:
     shape = table.get("shape", name)
     if isinstance(shape, str) and Path(shape).suffix.lower() in MESH_SUFFIXES and base_dir is not None:
         shape = str(base_dir / Path(shape).expanduser())  # an absolute path stays as it is
-    return AreaSettings(name=name, shape=shape, T_base_area=T)
+    return AreaSettings(name=name, shape=shape, T_base_area=T, pose_source=table.get("pose_source", "config"))
 
 
 def config_from_dict(d: dict[str, Any], base_dir: Path | None = None, source: str = "a dictionary") -> DaemonConfig:
     """A validated :class:`DaemonConfig` from the tables of a parsed TOML document."""
     valid = list(_SECTIONS) + ["areas", "sim", "camera", "perception"]  # [sim]: sim_backend/config.py
-    # [camera], [perception]: placebot/perception/config.py
     unknown = sorted(set(d) - set(valid))
     if unknown:
         raise ServiceConfigError(f"unknown section(s) {choices(unknown)} in {source}; valid sections: {choices(valid)}")
@@ -452,6 +464,11 @@ def config_from_dict(d: dict[str, Any], base_dir: Path | None = None, source: st
         if not isinstance(d["areas"], dict):
             raise ServiceConfigError(f"[areas] must be a table of [areas.NAME] tables, got {d['areas']!r}")
         kwargs["areas"] = tuple(_area(n, t, base_dir) for n, t in d["areas"].items())
+    try:
+        kwargs["camera"] = camera_config(d.get("camera"))
+        kwargs["perception"] = perception_config(d.get("perception"))
+    except PerceptionConfigError as exc:
+        raise ServiceConfigError(str(exc)) from exc
     return DaemonConfig(**kwargs, base_dir=base_dir, source=source)
 
 

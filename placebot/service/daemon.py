@@ -15,6 +15,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from pathlib import Path
 from typing import Any
 
 from placebot.devices.arm import Arm
@@ -33,8 +34,10 @@ from placebot.service.pipeline import PlacePipeline
 from placebot.service.planner import make_planner
 from placebot.service.protocol import error_reply, parse_place_request
 from placebot.service.sd_notify import Notifier, WatchdogPinger, watchdog_period_s
+from placebot.service.stages.perceive import PerceptionSetup
 from placebot.service.worker import Worker
 from placebot.service.zenoh_session import open_session
+from placebot.shapes.registry import AREA_NAMES
 
 log = logging.getLogger(__name__)
 
@@ -66,6 +69,28 @@ class Daemon:
         self._pinger: WatchdogPinger | None = None
 
     # --- start-up -----------------------------------------------------------------------------
+    def _perception(self) -> PerceptionSetup:
+        """The camera ([camera] driver) and the perception settings; the areas with
+        ``pose_source = "camera"`` have their models sampled now."""
+        from placebot.perception.models import default_model
+        from placebot.perception.stereo import read_calibration
+
+        cfg = self.config
+        camera = None
+        if cfg.camera.driver != "none":
+            camera = make_device(
+                "camera", cfg.camera.driver, session=self.session, prefix=cfg.zenoh.prefix, node=cfg.camera.node
+            )
+        calibration = None
+        if cfg.camera.calibration:
+            path = Path(cfg.camera.calibration)
+            calibration = read_calibration(path if path.is_absolute() or cfg.base_dir is None else cfg.base_dir / path)
+        for a in cfg.areas:
+            if a.pose_source == "camera" and a.shape in AREA_NAMES:
+                self.notifier.status(f"sampling the model of {a.name}")
+                default_model(a.shape, cfg.perception.model_points, cfg.perception.seed)
+        return PerceptionSetup(camera, cfg.camera, cfg.perception, calibration)
+
     def start(self) -> Daemon:
         cfg = self.config
         period = watchdog_period_s()
@@ -98,7 +123,7 @@ class Daemon:
             )
         planner = make_planner(cfg.planning.planner, cfg)
         cache = PairCache(model, cfg.ranking.seed, cfg.ranking.cache_pairs)
-        self.pipeline = PlacePipeline(cfg, cache, planner, self.arm, self.gripper)
+        self.pipeline = PlacePipeline(cfg, cache, planner, self.arm, self.gripper, perception=self._perception())
         for pair in cfg.ranking.preload:
             self.notifier.status(f"scoring and verifying {pair}")
             self._heartbeat = time.monotonic()

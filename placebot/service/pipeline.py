@@ -29,6 +29,7 @@ from placebot.service.planner import Planner
 from placebot.service.protocol import ANY_GRASP, PlaceRequest, RequestLimits
 from placebot.service.schemas import TIMING_KEYS
 from placebot.service.stages.execute import execute_stage
+from placebot.service.stages.perceive import PerceptionSetup, perceive_stage
 from placebot.service.stages.plan import plan_stage
 from placebot.service.stages.rank import rank_stage
 from placebot.service.stages.verify import eligible, verify_stage
@@ -51,8 +52,10 @@ class PlacePipeline:
         arm: Arm | None = None,
         gripper: Gripper | None = None,
         stability: StabilityConfig | None = None,
+        perception: PerceptionSetup | None = None,
     ) -> None:
         self.config, self.cache, self.planner, self.arm, self.gripper = config, cache, planner, arm, gripper
+        self.perception = perception
         self.stability = stability or StabilityConfig()
         self._areas: dict[str, Shape] = {}
         self.limits = RequestLimits(
@@ -257,6 +260,13 @@ class PlacePipeline:
         obj = get_shape(req.object, "object")
         area, area_key = self.area_shape(req.area)
         T_base_area = req.T_base_area if req.T_base_area is not None else self.config.area(req.area).T_base_area
+        perception = None
+        if req.perceive or self.config.area(req.area).pose_source == "camera":
+            on_stage("perceive")
+            T_base_area, perception = perceive_stage(
+                self.perception, req.area, area_key, self.config.area(req.area).T_base_area, req.request_id
+            )
+            checkpoint()
 
         on_stage("rank")
         t = time.perf_counter()
@@ -384,4 +394,4 @@ class PlacePipeline:
             "plan": plan_reply,
             "execution": execution,
             "timings_s": timings,
-        }
+        } | ({"perception": perception} if perception is not None else {})

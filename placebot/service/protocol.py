@@ -55,6 +55,9 @@ ERROR_CODES: dict[str, str] = {
     "stopped": "a stop (on the stop key) halted the request",
     "shutting_down": "the daemon is stopping (SIGTERM) and did not finish the request",
     "internal": "an unexpected error in the daemon (the message says which; it is logged)",
+    "perception_failed": "the area was to be perceived and was not: no camera, no frame, no calibration for raw "
+    "frames, no points, nothing where the area should be, or what is there fits its model too poorly (the message "
+    "starts with the reason); nothing moved",
 }
 MAX_EXCLUDED = 1000
 """At most this many candidates may be excluded by one request."""
@@ -69,6 +72,7 @@ REQUEST_FIELDS: tuple[str, ...] = (
     "grasp",
     "T_base_area",
     "exclude_candidates",
+    "perceive",
 )
 ANY_GRASP = "any"
 """The ``grasp`` of a request that lets the planner choose (plan only)."""
@@ -109,6 +113,8 @@ class PlaceRequest:
     """Plan the place motion (always when ``execute``)."""
     grasp: str | None = None
     """The grasp the object is held in (None: its own), or :data:`ANY_GRASP`."""
+    perceive: bool = False
+    """Locate the area with the camera around its configured pose (placebot.perception)."""
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {
@@ -126,6 +132,8 @@ class PlaceRequest:
             out["T_base_area"] = self.T_base_area.tolist()
         if self.exclude_candidates:
             out["exclude_candidates"] = list(self.exclude_candidates)
+        if self.perceive:
+            out["perceive"] = True
         return out
 
 
@@ -216,7 +224,7 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
             "bad_request", f"top_k must be an integer in [1, {limits.max_top_k}], got {_type_name(top_k)} {top_k!r}"
         )
     flags = {}
-    for k, default in (("verify", limits.default_verify), ("execute", False), ("plan", None)):
+    for k, default in (("verify", limits.default_verify), ("execute", False), ("plan", None), ("perceive", False)):
         v = d.get(k, default)
         if not isinstance(v, bool) and not (k == "plan" and v is None):
             raise bad("bad_request", f"{k} must be true or false, got {_type_name(v)} {v!r}")
@@ -227,6 +235,8 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
             "plan false with execute true: an executed placement is always planned; leave plan out or set it true",
         )
     flags["plan"] = bool(flags["plan"]) or flags["execute"]
+    if flags["perceive"] and d.get("T_base_area") is not None:
+        raise bad("bad_request", "perceive and T_base_area exclude each other: the area's pose is either seen or given")
     grasp = d.get("grasp")
     if grasp is not None:
         if not isinstance(grasp, str) or not grasp:
@@ -286,4 +296,5 @@ def parse_place_request(payload: bytes | None, limits: RequestLimits) -> PlaceRe
         exclude_candidates=tuple(excl),
         plan=flags["plan"],
         grasp=grasp,
+        perceive=flags["perceive"],
     )

@@ -10,7 +10,7 @@ from placebot.service.protocol import ANY_GRASP, ERROR_CODES, MAX_EXCLUDED, MAX_
 
 OUTCOMES: tuple[str, ...] = ("ranked", "verified", "no_verified_placement", "planned", "placed")
 STATUS_STATES: tuple[str, ...] = ("starting", "idle", "working", "stopping")
-STAGES: tuple[str, ...] = ("rank", "verify", "plan", "execute")
+STAGES: tuple[str, ...] = ("perceive", "rank", "verify", "plan", "execute")
 TIMING_KEYS: tuple[str, ...] = (
     "queue_s",
     "rank_s",
@@ -96,6 +96,11 @@ PLACE_REQUEST_SCHEMA: dict[str, Any] = {
             "description": "candidate indices (as in a reply's candidates) to leave out of the "
             "ranking, e.g. placements already tried",
         },
+        "perceive": {
+            "type": "boolean",
+            "description": "locate the area with the camera around its configured pose (default false; "
+            "always for an area with pose_source camera); excludes T_base_area",
+        },
     },
 }
 PLACE_REPLY_SCHEMA: dict[str, Any] = {
@@ -120,6 +125,35 @@ PLACE_REPLY_SCHEMA: dict[str, Any] = {
         "object": {"type": "string"},
         "area": {"type": "string"},
         "T_base_area": POSE_SCHEMA,
+        "perception": {
+            "description": "what the camera saw of the area (present when it was perceived)",
+            "type": "object",
+            "additionalProperties": False,
+            "required": [
+                "area",
+                "model",
+                "params",
+                "fitness",
+                "rmse_m",
+                "coverage",
+                "T_base_area",
+                "moved_m",
+                "timings_s",
+            ],
+            "properties": {
+                "area": {"type": "string"},
+                "model": {"type": "string", "description": "the database model matched"},
+                "params": {"type": "object", "description": "the fitted sizing parameter [m]"},
+                "fitness": {"type": "number", "description": "share of the segment's points on the model"},
+                "rmse_m": {"type": "number"},
+                "coverage": {"type": "number", "description": "share of the model's visible surface seen"},
+                "T_base_area": POSE_SCHEMA,
+                "moved_m": {"type": "number", "description": "distance from the configured pose"},
+                "segment_points": {"type": "integer"},
+                "frame": {"type": "object"},
+                "timings_s": {"type": "object", "additionalProperties": {"type": "number"}},
+            },
+        },
         "ranking": {
             "type": "object",
             "additionalProperties": False,
