@@ -22,11 +22,14 @@ def _serve(conn: Any, setup: SimSetup) -> None:  # pragma: no cover - runs in th
     import os
 
     os.nice(NICENESS)
+    from placebot.shapes.registry import get_shape
     from sim_backend.camera_node import apply_state, labels
-    from sim_backend.node import build_cell
+    from sim_backend.cell import SimCell
     from sim_backend.stereo_camera import render_stereo, whiten
 
-    replica = build_cell(setup)
+    a = setup.area
+    obj, area = get_shape(setup.sim.object, "object"), get_shape(a.shape, "area")
+    replica = SimCell(setup.sim, obj, area, a.T_base_area, area_name=a.name)
     whiten(replica.client_id)
     conn.send(("ready", labels(replica)))
     try:

@@ -101,10 +101,10 @@ def coverage(model_base: np.ndarray, seen: cKDTree, camera_m: np.ndarray, dist: 
     pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(model_base))
     radius = 100.0 * float(np.linalg.norm(model_base.mean(axis=0) - camera_m))
     try:
-        _, vis = pc.hidden_point_removal(camera_m.tolist(), radius)
+        _, visible = pc.hidden_point_removal(camera_m.tolist(), radius)
     except RuntimeError:  # a degenerate hull (a flat model seen edge-on)
-        vis = list(range(len(model_base)))
-    vis = np.asarray(vis, dtype=int)
+        visible = list(range(len(model_base)))
+    vis = np.asarray(visible, dtype=int)
     if len(vis) == 0:
         return 0.0
     d, _ = seen.query(model_base[vis], k=1, distance_upper_bound=dist)

@@ -24,7 +24,7 @@ def disparity(left: np.ndarray, right: np.ndarray, cfg: PerceptionConfig) -> np.
         raise PerceptionError(f"left {left.shape} and right {right.shape} images differ in size", "bad_frame")
     b = cfg.block_size
     channels = 1
-    sgbm = cv2.StereoSGBM_create(
+    sgbm = cv2.StereoSGBM_create(  # type: ignore[attr-defined]
         minDisparity=0,
         numDisparities=cfg.num_disparities,
         blockSize=b,
