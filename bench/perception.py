@@ -2,6 +2,7 @@
 
     .venv/bin/python bench/perception.py            # everything (tens of minutes on a loaded machine)
     .venv/bin/python bench/perception.py --quick    # one view per shape
+    .venv/bin/python bench/perception.py --quick --only rack-1,flat
 
 - **Stereo**: the share of the area's (object's) pixels with a valid disparity, the median
   absolute disparity error against the rendered depth [px], and the depth RMS of the table
@@ -100,10 +101,11 @@ def stereo_goals() -> list[dict]:
     return rows
 
 
-def completion_goals(quick: bool) -> list[dict]:
+def completion_goals(quick: bool, only: tuple[str, ...] = ()) -> list[dict]:
     cfg = PerceptionConfig()
     rows = []
     jobs = [(n, "area") for n in AREA_NAMES] + [(n, "object") for n in OBJECT_NAMES]
+    jobs = [j for j in jobs if not only or j[0] in only]
     views = VIEWS[:1] if quick else VIEWS
     for name, kind in tqdm(jobs, desc="shapes"):
         families = AREA_NAMES if kind == "area" else OBJECT_NAMES
@@ -183,11 +185,12 @@ def summary(rows: list[dict]) -> dict:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="one view per shape")
+    ap.add_argument("--only", default="", help="comma-separated shape names (default: all 15)")
     ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "perception.json"))
     a = ap.parse_args(argv)
     t0 = time.time()
     stereo = stereo_goals()
-    rows = completion_goals(a.quick)
+    rows = completion_goals(a.quick, tuple(x for x in a.only.split(",") if x))
     res = {
         "machine": f"{platform.node()} {platform.processor() or platform.machine()}, {os.cpu_count()} cores",
         "load_average": os.getloadavg(),

@@ -107,3 +107,12 @@ def test_an_object_not_in_the_database_is_unknown():
     assert not comp.known and comp.best is None
     assert comp.reason.startswith("the best model, rack-1, explains ")
     assert comp.to_json()["model"] == "unknown" and comp.to_json()["closest"] == "rack-1"
+
+
+def test_the_shipped_file_has_the_camera_and_perception_defaults():
+    from pathlib import Path
+
+    from placebot.service.config import load_config
+
+    shipped = load_config(Path(__file__).resolve().parents[1] / "config" / "placebot.toml")
+    assert shipped.camera == camera_config({}) and shipped.perception == PerceptionConfig()

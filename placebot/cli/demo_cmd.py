@@ -29,9 +29,12 @@ from placebot.system.process import PlacebotProcess, free_port, wait_token
 DEFAULT_PLACEMENTS = ("martini:stemware-holder", "plate:rack-1", "plate:flat", "spoon:pen-holder")
 
 
-def _config_text(port: int, prefix: str, realtime_factor: float, obj: str, area: str, preload: list[str]) -> str:
+def _config_text(
+    port: int, prefix: str, realtime_factor: float, obj: str, area: str, preload: list[str], perceive: bool = False
+) -> str:
     return (
-        f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n'
+        ('[camera]\ndriver = "zenoh"\n' if perceive else "")
+        + f'[zenoh]\nlisten = ["tcp/127.0.0.1:{port}"]\nprefix = "{prefix}"\n'
         f'[arm]\ndriver = "zenoh"\n'
         f"[ranking]\npreload = {json.dumps(preload)}\ndefault_top_k = 10\n"
         f"[planning]\nmax_attempts = 10\n"
@@ -60,6 +63,12 @@ class DemoCommand(Command):
         )
         parser.add_argument("--timeout", type=float, default=120.0, help="seconds per placement (default 120)")
         parser.add_argument(
+            "--perceive",
+            action="store_true",
+            help="locate each area through the simulated camera instead of taking its configured pose "
+            '(requests with "perceive": true; the reply\'s perception section is in the report)',
+        )
+        parser.add_argument(
             "--grasps",
             choices=("choose", "own"),
             default="choose",
@@ -79,7 +88,15 @@ class DemoCommand(Command):
         cfg_path = out / "cell.toml"
         write_text_atomic(
             cfg_path,
-            _config_text(port, prefix, args.realtime_factor, pairs[0].object, pairs[0].area, [p.key for p in pairs]),
+            _config_text(
+                port,
+                prefix,
+                args.realtime_factor,
+                pairs[0].object,
+                pairs[0].area,
+                [p.key for p in pairs],
+                args.perceive,
+            ),
         )
         print(f"placebot demo: daemon and simulated cell on tcp/127.0.0.1:{port} (config {cfg_path})", flush=True)
         daemon = PlacebotProcess("the daemon", ["serve", "--config", str(cfg_path)], out / "daemon.log")
@@ -118,6 +135,8 @@ class DemoCommand(Command):
                     time.sleep(0.5)  # the daemon sees the node's token and first joint states
                     t0 = time.perf_counter()
                     req = {"request_id": f"demo-{stem}", "object": pair.object, "area": pair.area, "execute": True}
+                    if args.perceive:
+                        req["perceive"] = True
                     if args.grasps == "choose":
                         _, reply = place_handing_over(session, prefix, req, args.timeout, daemon)
                     else:
