@@ -26,9 +26,11 @@ RACK_AT = make_pose(None, [0.5, 0.0, 0.0])  # the configured pose
 
 
 def test_perception_config_names_the_key():
-    with pytest.raises(PerceptionConfigError, match=r"perception\.block_size: must be odd, got 4"):
+    with pytest.raises(PerceptionConfigError, match=r"^PerceptionConfig\.block_size must be odd, got 4$"):
         perception_config({"block_size": 4})
-    with pytest.raises(PerceptionConfigError, match=r"perception\.num_disparities: Input should be a multiple of 16"):
+    with pytest.raises(
+        PerceptionConfigError, match=r"^PerceptionConfig\.num_disparities must be an integer in \[16, 512\]"
+    ):
         perception_config({"num_disparities": 100})
 
 

@@ -49,13 +49,15 @@ def test_the_camera_geometry_is_the_bumblebee2s():
 
 
 def test_bad_camera_configuration_names_the_key():
-    with pytest.raises(PerceptionConfigError, match=r"camera\.baseline_m: Input should be greater than 0"):
+    with pytest.raises(PerceptionConfigError, match=r"^CameraConfig\.baseline_m must be a finite number in \(0, 1\]"):
         camera_config({"baseline_m": 0})
-    with pytest.raises(PerceptionConfigError, match=r"camera\.lens: Extra inputs are not permitted"):
+    with pytest.raises(PerceptionConfigError, match=r"^unknown key\(s\) 'lens' in CameraConfig; valid keys: 'driver'"):
         camera_config({"lens": "3.8mm"})
     with pytest.raises(PerceptionConfigError, match="must not be straight above or below"):
         look_at(np.zeros(3), np.array([0.0, 0.0, -1.0]))
-    with pytest.raises(SimConfigError, match=r"camera\.sim\.seed: Input should be greater than or equal to 0"):
+    with pytest.raises(
+        SimConfigError, match=r"\[camera\.sim\] SimCameraSettings\.seed must be an integer >= 0, got -1"
+    ):
         setup_from_dict({"camera": {"sim": {"seed": -1}}})
 
 

@@ -15,10 +15,11 @@ import math
 from typing import Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from placebot.geometry.transforms import validate_pose
 from placebot.perception.errors import PerceptionConfigError
+from placebot.validation.config_model import ConfigModel
 
 Vec3 = tuple[float, float, float]
 DEFAULT_POSITION_M: Vec3 = (1.15, 0.3, 0.7)
@@ -43,8 +44,9 @@ def look_at(position_m: np.ndarray, target_m: np.ndarray) -> np.ndarray:
     return T
 
 
-class _Model(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+class _Model(ConfigModel):
+    model_config = ConfigDict(**ConfigModel.model_config, allow_inf_nan=False)  # type: ignore[typeddict-item]
+    config_error = PerceptionConfigError
 
 
 class SimCameraSettings(_Model):
@@ -72,15 +74,15 @@ class CameraConfig(_Model):
     baseline_m: float = Field(default=0.12, gt=0.0, le=1.0)
     position_m: Vec3 = DEFAULT_POSITION_M
     look_at_m: Vec3 = DEFAULT_LOOK_AT_M
-    T_base_camera: list[list[float]] | None = Field(default=None, description="overrides position_m and look_at_m")
+    T_base_camera: list[list[float]] = Field(default=[], description="non-empty: overrides position_m and look_at_m")
     capture_timeout_s: float = Field(default=5.0, gt=0.0, le=120.0)
     calibration: str = Field(default="", description="stereo calibration file (needed for raw frames)")
     sim: SimCameraSettings = Field(default_factory=SimCameraSettings)
 
     @field_validator("T_base_camera")
     @classmethod
-    def _rigid(cls, v: list[list[float]] | None) -> list[list[float]] | None:
-        if v is not None:
+    def _rigid(cls, v: list[list[float]]) -> list[list[float]]:
+        if v:
             validate_pose(np.asarray(v, dtype=float), "camera.T_base_camera")
         return v
 
@@ -105,7 +107,7 @@ class CameraConfig(_Model):
 
     def pose(self) -> np.ndarray:
         """``T_base_camera`` (4,4): the left camera's optical frame in the base frame."""
-        if self.T_base_camera is not None:
+        if self.T_base_camera:
             return np.asarray(self.T_base_camera, dtype=float)
         return look_at(np.asarray(self.position_m), np.asarray(self.look_at_m))
 
