@@ -21,6 +21,10 @@ Defaults and why:
   its centre 2.6 cm and turns it 12-18 degrees; one that falls or topples moves far more.)
 - A placement that already moved ``abort_factor`` times a tolerance is unstable; its
   simulation stops there.
+- Settling (spec, Clarifications): a placement still moving at ``max_time_s`` has not come to
+  rest and, with ``require_settled`` (the default), is unstable, wherever it stands then. The
+  cap is 5 s, as long as the simulated cell watches a released object: a candy cane turning
+  slowly about the hook's rod, 3-17 degrees at 3 s and 15-23 at 10 s, is no placement (bench/settling.py).
 - Small perturbations (paper, Features: "even better to be able to stand small
   perturbations"): a placement stable after a release at rest is released once more with a
   nudge, ``perturb_speed_m_s`` (5 mm/s) sideways, and ``perturb_second_after_s`` (0.25 s) later
@@ -66,7 +70,7 @@ class StabilityConfig(ConfigModel):
     config_error = PhysicsConfigError
 
     world: PhysicsConfig = Field(default_factory=PhysicsConfig)  # type: ignore[arg-type]
-    max_time_s: Float = Field(3.0, gt=0)
+    max_time_s: Float = Field(5.0, gt=0)
     min_time_s: Float = Field(0.3, gt=0)
     settle_window_s: Float = Field(0.25, gt=0)
     check_every_steps: Int = Field(4, ge=1)
@@ -79,6 +83,7 @@ class StabilityConfig(ConfigModel):
     perturb: Bool = True
     perturb_speed_m_s: Float = Field(0.005, ge=0)
     perturb_second_after_s: Float = Field(0.25, gt=0)
+    require_settled: Bool = True
 
     @model_validator(mode="after")
     def _times(self) -> StabilityConfig:
