@@ -45,7 +45,7 @@ def look_at(position_m: np.ndarray, target_m: np.ndarray) -> np.ndarray:
 
 
 class _Model(ConfigModel):
-    model_config = ConfigDict(**ConfigModel.model_config, allow_inf_nan=False)  # type: ignore[typeddict-item]
+    model_config = ConfigDict(**ConfigModel.model_config, allow_inf_nan=False)
     config_error = PerceptionConfigError
 
 
