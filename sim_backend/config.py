@@ -31,6 +31,7 @@ from pydantic import field_validator, model_validator
 from placebot.errors import choices
 from placebot.io.toml_file import read_toml
 from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
+from placebot.perception.config import CameraConfig
 from placebot.physics.config import StabilityConfig
 from placebot.service.config import AreaSettings, DaemonConfig, config_from_dict
 from placebot.service.errors import ServiceConfigError
@@ -195,6 +196,11 @@ class SimSetup(ConfigModel):
     @property
     def node(self) -> str:
         return self.daemon.arm.node
+
+    @property
+    def camera(self) -> CameraConfig:
+        """The ``[camera]`` table (and ``[camera.sim]``: the simulated Bumblebee2)."""
+        return self.daemon.camera
 
     def effective(self) -> dict[str, Any]:
         """The whole file as the cell and the daemon see it: every section with every key."""

@@ -92,6 +92,7 @@ class SimNode:
         self._closed = False
         self._refusing = False  # set first on shutdown: no new motion is accepted
         self.cell: SimCell | None = None
+        self.camera: Any = None
         self.final_picture: str | None = None
         """A PNG path: the scene is rendered there when the node shuts down."""
         self.session: Any = None
@@ -130,6 +131,7 @@ class SimNode:
         if not self._first_step.wait(10.0):
             raise SimError("the simulated cell did not step within 10 s")
         self._token = self.session.liveliness().declare_token(k.alive)
+        self._start_camera()
         log.info(
             "simulated cell ready on %s: %s held over %s at %s, realtime factor %g, physics %g Hz",
             k.base,
@@ -140,6 +142,18 @@ class SimNode:
             s.physics_rate_hz,
         )
         return self
+
+    def _start_camera(self) -> None:
+        """The simulated Bumblebee2 on the camera keys (``[camera.sim] enabled``)."""
+        if not self.setup.camera.sim.enabled:
+            return
+        from sim_backend.camera_node import SimCameraNode
+        from sim_backend.render_worker import RenderWorker
+
+        assert self.cell is not None
+        self.camera = SimCameraNode(
+            self.session, self.setup.prefix, self.setup.camera, self.cell, self._lock, lambda: RenderWorker(self.setup)
+        )
 
     # --- the sim thread -----------------------------------------------------------------------
     def _sim_loop(self) -> None:
@@ -337,6 +351,8 @@ class SimNode:
         if self._token is not None:
             self._token.undeclare()
             self._token = None
+        if self.camera is not None:
+            self.camera.close()
         if self.watch is not None:
             self.watch.close()
         self._closing.set()

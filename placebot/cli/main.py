@@ -16,6 +16,7 @@ from placebot.cli.demo_cmd import DemoCommand
 from placebot.cli.evaluate_cmd import EvaluateCommand
 from placebot.cli.experiment_cmd import ExperimentCommand
 from placebot.cli.library_cmd import LibraryCommand
+from placebot.cli.perceive_cmd import PerceiveCommand
 from placebot.cli.place_cmd import PlaceCommand
 from placebot.cli.plan_cmd import PlanCommand
 from placebot.cli.rank_cmd import RankCommand
@@ -41,6 +42,7 @@ COMMANDS: tuple[Command, ...] = (
     PlanCommand(),
     ExperimentCommand(),
     LibraryCommand(),
+    PerceiveCommand(),
     ConfigCommand(),
     SecurityCommand(),
 )

@@ -25,6 +25,7 @@ from placebot.geometry.transforms import make_pose, rot_x, rot_y, rot_z, validat
 from placebot.io.toml_file import read_toml
 from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
 from placebot.motion.planning.config import PlaceConfig
+from placebot.perception.config import CameraConfig, PerceptionConfig
 from placebot.physics.config import StabilityConfig
 from placebot.security.config import SecurityConfig
 from placebot.service.errors import ServiceConfigError
@@ -242,6 +243,8 @@ class AreaSettings(ConfigModel):
     name: str
     shape: str
     T_base_area: np.ndarray
+    pose_source: Literal["config", "camera"] = "config"
+    """``config``: ``T_base_area`` is where it is; ``camera``: it is looked for there (placebot.perception)."""
 
     __eq__ = object.__eq__
     __hash__ = object.__hash__
@@ -270,7 +273,7 @@ class AreaSettings(ConfigModel):
 
     def to_toml(self) -> dict[str, Any]:
         """The ``[areas.NAME]`` table: its shape and ``T_base_area`` (row-major)."""
-        return {"shape": self.shape, "T_base_area": self.T_base_area.tolist()}
+        return {"shape": self.shape, "T_base_area": self.T_base_area.tolist(), "pose_source": self.pose_source}
 
 
 def pose_from_xyz_rpy(position_m: object, rpy_deg: object, what: str) -> np.ndarray:
@@ -332,6 +335,8 @@ class DaemonConfig(ConfigModel):
     motion: PlaceConfig = Field(default_factory=PlaceConfig)
     cell: CellLayout = Field(default_factory=CellLayout)
     security: SecurityConfig = Field(default_factory=SecurityConfig)  # placebot/security/config.py
+    camera: CameraConfig = Field(default_factory=CameraConfig)
+    perception: PerceptionConfig = Field(default_factory=PerceptionConfig)
     areas: tuple[AreaSettings, ...] = Field(default_factory=default_areas)
     base_dir: Path | None = Field(None, exclude=True)  # the folder of the file, for relative paths
     source: str = Field("built-in defaults", exclude=True)
@@ -396,7 +401,7 @@ SECTIONS: dict[str, type[ConfigModel]] = {
 }
 """The TOML sections of the daemon, by name: each the model of its section. A new section is
 one field of :class:`DaemonConfig` (a :class:`ConfigModel` from the package it configures)."""
-_AREA_KEYS = ("shape", "position_m", "rpy_deg", "T_base_area")
+_AREA_KEYS = ("shape", "position_m", "rpy_deg", "T_base_area", "pose_source")
 
 
 def _section(cls: type[ConfigModel], name: str, table: object) -> Any:
@@ -439,7 +444,7 @@ def _area(name: str, table: object, base_dir: Path | None) -> AreaSettings:
     shape = table.get("shape", name)
     if isinstance(shape, str) and Path(shape).suffix.lower() in MESH_SUFFIXES and base_dir is not None:
         shape = str(base_dir / Path(shape).expanduser())  # an absolute path stays as it is
-    return AreaSettings(name=name, shape=shape, T_base_area=T)
+    return AreaSettings(name=name, shape=shape, T_base_area=T, pose_source=table.get("pose_source", "config"))
 
 
 def config_from_dict(d: dict[str, Any], base_dir: Path | None = None, source: str = "a dictionary") -> DaemonConfig:

@@ -13,7 +13,7 @@ from placebot.validation.message_schema import message_schema
 
 OUTCOMES: tuple[str, ...] = ("ranked", "verified", "no_verified_placement", "planned", "placed")
 STATUS_STATES: tuple[str, ...] = ("starting", "idle", "working", "stopping")
-STAGES: tuple[str, ...] = ("rank", "verify", "plan", "execute")
+STAGES: tuple[str, ...] = ("perceive", "rank", "verify", "plan", "execute")
 TIMING_KEYS: tuple[str, ...] = (
     "queue_s",
     "rank_s",

@@ -31,6 +31,7 @@ from placebot.service.planner import PlaceMotion, Planner
 from placebot.service.protocol import ANY_GRASP, PlaceRequest, RequestLimits
 from placebot.service.schemas import TIMING_KEYS
 from placebot.service.stages.execute import execute_stage
+from placebot.service.stages.perceive import PerceptionSetup, perceive_stage
 from placebot.service.stages.plan import plan_stage
 from placebot.service.stages.rank import rank_stage
 from placebot.service.stages.verify import eligible, verify_stage
@@ -73,6 +74,7 @@ class RequestContext:
     attempts: int = 0
     plan_reply: dict[str, Any] | None = None
     execution: dict[str, Any] | None = None
+    perception: dict[str, Any] | None = None
 
     @contextmanager
     def stage(self, name: str, timing: str, even_on_error: bool = False) -> Iterator[None]:
@@ -100,8 +102,10 @@ class PlacePipeline:
         arm: Arm | None = None,
         gripper: Gripper | None = None,
         stability: StabilityConfig | None = None,
+        perception: PerceptionSetup | None = None,
     ) -> None:
         self.config, self.cache, self.planner, self.arm, self.gripper = config, cache, planner, arm, gripper
+        self.perception = perception
         self.stability = stability or config.physics
         self._areas: dict[str, Shape] = {}
         objects = all_names("object")  # the database's and the library's (read at start)
@@ -261,9 +265,20 @@ class PlacePipeline:
         timings: dict[str, float | None],
     ) -> dict[str, Any]:
         ctx = self._context(req, t_received, abort, on_stage, timings)
-        for stage in (self._rank, self._verify, self._plan, self._execute):
+        for stage in (self._perceive, self._rank, self._verify, self._plan, self._execute):
             stage(ctx)
         return self._reply(ctx)
+
+    def _perceive(self, ctx: RequestContext) -> None:
+        """The area's pose from the camera (``perceive``, or ``pose_source = "camera"``)."""
+        area = self.config.area(ctx.req.area)
+        if not (ctx.req.perceive or area.pose_source == "camera"):
+            return
+        ctx.on_stage("perceive")
+        ctx.T_base_area, ctx.perception = perceive_stage(
+            self.perception, area.name, ctx.area_key, area.T_base_area, ctx.req.request_id
+        )
+        ctx.checkpoint()
 
     def _rank(self, ctx: RequestContext) -> None:
         """The top_k of the pair's scored candidates (the excluded ones left out)."""
@@ -433,4 +448,4 @@ class PlacePipeline:
             "plan": ctx.plan_reply,
             "execution": ctx.execution,
             "timings_s": ctx.timings,
-        }
+        } | ({"perception": ctx.perception} if ctx.perception is not None else {})

@@ -153,6 +153,11 @@ class PlaceRequest(BaseModel):
         description="candidate indices (as in a reply's candidates) to leave out of the ranking, e.g. placements "
         "already tried",
     )
+    perceive: bool = Field(
+        False,
+        description="locate the area with the camera around its configured pose (default false; always for an "
+        "area with pose_source camera); excludes T_base_area",
+    )
 
     @model_validator(mode="before")
     @classmethod
@@ -208,6 +213,10 @@ class PlaceRequest(BaseModel):
 
     @model_validator(mode="after")
     def _grasp(self, info: ValidationInfo) -> PlaceRequest:
+        if self.perceive and self.T_base_area is not None:
+            raise coded(
+                "bad_request", "perceive and T_base_area exclude each other: the area's pose is either seen or given"
+            )
         g, lim = self.grasp, _limits(info)
         if g is None:
             return self
@@ -250,6 +259,7 @@ FIELD_MESSAGES: dict[str, Callable[[Any, RequestLimits], str]] = {
     "verify": lambda v, lim: f"verify must be true or false, got {type_name(v)} {v!r}",
     "execute": lambda v, lim: f"execute must be true or false, got {type_name(v)} {v!r}",
     "plan": lambda v, lim: f"plan must be true or false, got {type_name(v)} {v!r}",
+    "perceive": lambda v, lim: f"perceive must be true or false, got {type_name(v)} {v!r}",
     "grasp": lambda v, lim: f"grasp must be a grasp's name or {ANY_GRASP!r}, got {type_name(v)} {str(v)[:40]!r}",
     "T_base_area": lambda v, lim: "T_base_area must be a 4x4 array of numbers (row-major nested lists)",
     "exclude_candidates": lambda v, lim: (

@@ -82,6 +82,9 @@ ERROR_CODES: dict[str, str] = {
     "stopped": "a stop (on the stop key) halted the request",
     "shutting_down": "the daemon is stopping (SIGTERM) and did not finish the request",
     "internal": "an unexpected error in the daemon (the message says which; it is logged)",
+    "perception_failed": "the area was to be perceived and was not: no camera, no frame, no calibration for raw "
+    "frames, no points, nothing where the area should be, or what is there fits its model too poorly (the message "
+    "starts with the reason); nothing moved",
 }
 
 
