@@ -22,6 +22,7 @@ from placebot.devices.arm_protocol import (
     encode_trajectory_request,
     node_error,
 )
+from placebot.devices.camera_protocol import CAMERA_SCHEMAS
 from placebot.devices.errors import ArmProtocolError, TrajectoryFormatError
 from placebot.devices.trajectory import JointTrajectory
 from placebot.service.errors import RequestError
@@ -267,7 +268,11 @@ def _doc_schemas() -> dict:
 
 def test_the_document_prints_every_schema_exactly():
     doc = _doc_schemas()
-    code = {f"daemon.{k}": v for k, v in SERVICE_SCHEMAS.items()} | {f"arm.{k}": v for k, v in ARM_SCHEMAS.items()}
+    code = (
+        {f"daemon.{k}": v for k, v in SERVICE_SCHEMAS.items()}
+        | {f"arm.{k}": v for k, v in ARM_SCHEMAS.items()}
+        | {f"camera.{k}": v for k, v in CAMERA_SCHEMAS.items()}
+    )
     assert set(doc) == {k.replace(".", "_") for k in code}
     for k, v in code.items():
         assert doc[k.replace(".", "_")] == json.loads(json.dumps(v)), k

@@ -39,3 +39,12 @@ class GripperError(DeviceError):
 
 class ArmProtocolError(ArmError):
     """An arm node sent a message that does not follow docs/protocol.md."""
+
+
+class CameraError(DeviceError):
+    """The camera gave no frame in time, went away, or refused a capture."""
+
+
+class CameraProtocolError(CameraError):
+    """A camera payload does not follow the frame format of docs/protocol.md (truncated,
+    corrupt header, sizes that do not add up)."""
