@@ -30,6 +30,8 @@ from typing import Any
 
 from placebot.errors import choices
 from placebot.io.toml_file import read_toml
+from placebot.perception.config import CameraConfig, camera_config
+from placebot.perception.errors import PerceptionConfigError
 from placebot.service.config import AreaSettings, DaemonConfig, config_from_dict
 from placebot.service.errors import ServiceConfigError
 from placebot.shapes.registry import OBJECT_NAMES
@@ -200,6 +202,7 @@ class SimSetup:
 
     sim: SimConfig = field(default_factory=SimConfig)
     daemon: DaemonConfig = field(default_factory=DaemonConfig)
+    camera: CameraConfig = field(default_factory=CameraConfig)
 
     def __post_init__(self) -> None:
         if self.sim.area not in self.daemon.area_names:
@@ -228,7 +231,7 @@ class SimSetup:
             raise SimConfigError(
                 f"unknown sim key(s) {choices(unknown)}; valid keys: {choices(f.name for f in fields(SimConfig))}"
             )
-        return SimSetup(replace(self.sim, **changes), self.daemon)
+        return SimSetup(replace(self.sim, **changes), self.daemon, self.camera)
 
 
 def sim_config_from_table(table: object, source: str = "[sim]") -> SimConfig:
@@ -251,7 +254,11 @@ def setup_from_dict(doc: dict[str, Any], base_dir: Path | None = None, source: s
     except ServiceConfigError as exc:
         raise SimConfigError(str(exc)) from exc
     sim = sim_config_from_table(doc.get(SIM_SECTION, {}), f"[{SIM_SECTION}] of {source}")
-    return SimSetup(sim, daemon)
+    try:
+        camera = camera_config(doc.get("camera"))
+    except PerceptionConfigError as exc:
+        raise SimConfigError(str(exc)) from exc
+    return SimSetup(sim, daemon, camera)
 
 
 def load_sim_setup(path: str | Path | None) -> SimSetup:

@@ -99,6 +99,7 @@ class SimNode:
         self._closed = False
         self._refusing = False  # set first on shutdown: no new motion is accepted
         self.cell: SimCell | None = None
+        self.camera: Any = None
         self.final_picture: str | None = None
         """A PNG path: the scene is rendered there when the node shuts down."""
         self.session: Any = None
@@ -133,6 +134,7 @@ class SimNode:
         if not self._first_step.wait(10.0):
             raise SimError("the simulated cell did not step within 10 s")
         self._token = self.session.liveliness().declare_token(k.alive)
+        self._start_camera()
         log.info(
             "simulated cell ready on %s: %s held over %s at %s, realtime factor %g, physics %g Hz",
             k.base,
@@ -143,6 +145,17 @@ class SimNode:
             s.physics_rate_hz,
         )
         return self
+
+    def _start_camera(self) -> None:
+        """The simulated Bumblebee2 on the camera keys (``[camera.sim] enabled``)."""
+        if not self.setup.camera.sim.enabled:
+            return
+        from sim_backend.camera_node import SimCameraNode
+
+        assert self.cell is not None
+        self.camera = SimCameraNode(
+            self.session, self.setup.prefix, self.setup.camera, self.cell, self._lock, lambda: build_cell(self.setup)
+        )
 
     # --- the sim thread -----------------------------------------------------------------------
     def _sim_loop(self) -> None:
@@ -347,6 +360,8 @@ class SimNode:
         if self._token is not None:
             self._token.undeclare()
             self._token = None
+        if self.camera is not None:
+            self.camera.close()
         self._closing.set()
         if self._thread is not None:
             self._thread.join(timeout=5.0)

@@ -442,7 +442,8 @@ def _area(name: str, table: object, base_dir: Path | None) -> AreaSettings:
 
 def config_from_dict(d: dict[str, Any], base_dir: Path | None = None, source: str = "a dictionary") -> DaemonConfig:
     """A validated :class:`DaemonConfig` from the tables of a parsed TOML document."""
-    valid = list(_SECTIONS) + ["areas", "sim"]  # [sim] belongs to the simulated cell (sim_backend/config.py)
+    valid = list(_SECTIONS) + ["areas", "sim", "camera", "perception"]  # [sim]: sim_backend/config.py
+    # [camera], [perception]: placebot/perception/config.py
     unknown = sorted(set(d) - set(valid))
     if unknown:
         raise ServiceConfigError(f"unknown section(s) {choices(unknown)} in {source}; valid sections: {choices(valid)}")
