@@ -26,9 +26,11 @@ from typing import Any
 
 import numpy as np
 
+from placebot.calibration.held_board import BoardMount
 from placebot.devices.camera_protocol import CameraKeys, encode_capture_error, encode_stereo_frame
 from placebot.perception.config import CameraConfig
 from placebot.physics._pybullet import pb
+from sim_backend.calibration_board import board_albedo, is_board
 from sim_backend.camera_truth import encode_truth
 from sim_backend.cell import SimCell
 from sim_backend.stereo_camera import SimStereoCapture, render_stereo, whiten
@@ -56,6 +58,14 @@ def apply_state(replica: SimCell, state: dict[str, Any]) -> None:
     for name, uid in (("object", replica.object_body.uid), ("area", replica.area_body.uid)):
         pos, quat = state["poses"][name]
         pb.resetBasePositionAndOrientation(uid, pos, quat, physicsClientId=cid)
+
+
+def painted_bodies(cell: SimCell) -> dict[int, Callable[[np.ndarray, np.ndarray], np.ndarray]]:
+    """Bodies with an albedo of their own: the calibration board when the cell holds it."""
+    if not is_board(cell.obj.name):
+        return {}
+    body = cell.object_body
+    return {body.uid: board_albedo(BoardMount(), body.T_model_inertial)}
 
 
 def labels(cell: SimCell) -> dict[str, str]:
@@ -86,6 +96,7 @@ class SimCameraNode:
         self.session, self.cell, self.lock = session, cell, lock
         self._build_replica = build_replica
         self.replica: SimCell | None = None  # built on the first render, on the camera's thread
+        self._albedo_of: dict[int, Callable[[np.ndarray, np.ndarray], np.ndarray]] = {}
         self._pending: list[Any] = []
         self._plock = threading.Lock()
         self._wake = threading.Event()
@@ -145,10 +156,11 @@ class SimCameraNode:
         if self.replica is None:
             self.replica = self._build_replica()
             whiten(self.replica.client_id)
+            self._albedo_of = painted_bodies(self.replica)
         with self.lock:
             state = scene_state(self.cell)
         apply_state(self.replica, state)
-        cap = render_stereo(self.replica.client_id, self.cfg, state["time_s"], self._seq)
+        cap = render_stereo(self.replica.client_id, self.cfg, state["time_s"], self._seq, self._albedo_of)
         self._seq += 1
         truth = {
             "seq": cap.frame.seq,

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
+from placebot.calibration.held_board import BOARD_OBJECT
 from placebot.errors import choices
 from placebot.io.toml_file import read_toml
 from placebot.perception.config import CameraConfig, camera_config
@@ -134,8 +135,9 @@ class SimConfig:
         _rate(self, "joint_state_rate_hz", MIN_JOINT_STATE_RATE_HZ, 1000.0)
         _rate(self, "gripper_state_rate_hz", MIN_STATE_RATE_HZ, 1000.0)
         _rate(self, "status_rate_hz", MIN_STATE_RATE_HZ, 1000.0)
-        if not isinstance(self.object, str) or self.object not in OBJECT_NAMES:
-            raise SimConfigError(f"SimConfig.object {self.object!r} is unknown; valid: {choices(OBJECT_NAMES)}")
+        if not isinstance(self.object, str) or self.object not in (*OBJECT_NAMES, BOARD_OBJECT):
+            valid = choices((*OBJECT_NAMES, BOARD_OBJECT))
+            raise SimConfigError(f"SimConfig.object {self.object!r} is unknown; valid: {valid}")
         if not isinstance(self.grasp, str):
             raise SimConfigError(
                 f"SimConfig.grasp must be a grasp's name (empty: the object's own), got {self.grasp!r}"

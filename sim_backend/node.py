@@ -33,6 +33,7 @@ import threading
 import time
 from typing import Any
 
+from placebot.calibration.held_board import BOARD_OBJECT, BoardMount
 from placebot.devices.arm_protocol import (
     ArmKeys,
     encode_gripper_state,
@@ -65,9 +66,8 @@ STOP_WAIT_S = 2.0
 def build_cell(setup: SimSetup) -> SimCell:
     """The cell of ``setup``: its object held over its configured area."""
     a = setup.area
-    return SimCell(
-        setup.sim, get_shape(setup.sim.object, "object"), get_shape(a.shape, "area"), a.T_base_area, area_name=a.name
-    )
+    held = BoardMount().shape() if setup.sim.object == BOARD_OBJECT else get_shape(setup.sim.object, "object")
+    return SimCell(setup.sim, held, get_shape(a.shape, "area"), a.T_base_area, area_name=a.name)
 
 
 class _Every:

@@ -112,9 +112,12 @@ def textured_image(
     k: StereoIntrinsics,
     body_pose: Callable[[int, int], np.ndarray],
     seed: int,
+    albedo_of: dict[int, Callable[[np.ndarray, np.ndarray], np.ndarray]] | None = None,
 ) -> np.ndarray:
     """Intensities (H,W) in [0, 255] of ``view``: shading times the albedo of each pixel's
-    point in its body's frame (``body_pose(uid, link)`` is ``T_base_body``)."""
+    point in its body's frame (``body_pose(uid, link)`` is ``T_base_body``); ``albedo_of``
+    paints some bodies' bases otherwise, given the points and the camera's centre in the body's
+    frame (the calibration board: sim_backend/calibration_board.py)."""
     out = np.zeros(view.shade.shape, dtype=np.float32)
     seen = np.isfinite(view.depth_m)
     if not seen.any():
@@ -126,7 +129,11 @@ def textured_image(
         sel = keys == key
         T_body_base = invert(body_pose(int(key // 4096), int(key % 4096) - 1))
         p_body = p_base[sel] @ T_body_base[:3, :3].T + T_body_base[:3, 3]
-        tex[sel] = albedo(p_body, seed + int(key // 4096))
+        paint = (albedo_of or {}).get(int(key // 4096)) if key % 4096 == 0 else None
+        if paint is not None:  # given the camera's centre too: it may recast the rays exactly
+            tex[sel] = paint(p_body, T_body_base[:3, :3] @ T_base_cam[:3, 3] + T_body_base[:3, 3])
+        else:
+            tex[sel] = albedo(p_body, seed + int(key // 4096))
     out[seen] = 255.0 * (0.15 + 0.85 * view.shade[seen]) * tex
     return out
 
@@ -154,8 +161,15 @@ def body_pose_fn(cid: int) -> Callable[[int, int], np.ndarray]:
     return pose
 
 
-def render_stereo(cid: int, cfg: CameraConfig, stamp_s: float, seq: int) -> SimStereoCapture:
-    """The stereo pair of client ``cid`` seen by the camera of ``cfg``, frame number ``seq``."""
+def render_stereo(
+    cid: int,
+    cfg: CameraConfig,
+    stamp_s: float,
+    seq: int,
+    albedo_of: dict[int, Callable[[np.ndarray, np.ndarray], np.ndarray]] | None = None,
+) -> SimStereoCapture:
+    """The stereo pair of client ``cid`` seen by the camera of ``cfg``, frame number ``seq``
+    (``albedo_of``: see :func:`textured_image`)."""
     import time
 
     t0 = time.perf_counter()
@@ -165,7 +179,7 @@ def render_stereo(cid: int, cfg: CameraConfig, stamp_s: float, seq: int) -> SimS
     T_right[:3, 3] += T_left[:3, 0] * cfg.baseline_m
     pose = body_pose_fn(cid)
     views = [render_view(cid, T, cfg) for T in (T_left, T_right)]
-    imgs = [textured_image(v, T, k, pose, cfg.sim.seed) for v, T in zip(views, (T_left, T_right))]
+    imgs = [textured_image(v, T, k, pose, cfg.sim.seed, albedo_of) for v, T in zip(views, (T_left, T_right))]
     rng = np.random.default_rng([cfg.sim.seed, seq])
     out = []
     for img in imgs:
