@@ -7,9 +7,9 @@ in front of the camera, spread over the image, the board facing the camera turne
 that the gripper holds it from above) and spun about its normal by up to ``max_spin_deg``. Each candidate's tcp pose is solved by the arm's inverse kinematics (the joint
 solution nearest the previous pose) and kept when the configuration (the arm, the table, the
 placing area and the held board) is free of collisions. From the kept ones, ``count`` are chosen
-greedily, each the farthest in rotation from those already chosen (diverse rotations make hand-eye
-well conditioned), then visited in nearest-neighbour order; every joint motion between two is a
-Ruckig trajectory checked for collisions along its path (a pose whose motion collides is dropped).
+greedily (twice ``count``), each the farthest in rotation from those already chosen (diverse
+rotations make hand-eye well conditioned), then visited in nearest-neighbour order; every joint motion between two is a
+Ruckig trajectory checked for collisions along its path (a pose whose motion collides is dropped); the first ``count`` planned are the tour.
 """
 
 from __future__ import annotations
@@ -191,7 +191,9 @@ def calibration_visits(
     """The planned tour of calibration poses; :class:`DegenerateInputError` when fewer than 3
     poses can be reached (move the camera, or widen the goals)."""
     found = reachable_poses(robot, scene, T_base_camera, K, size, mount, q_start, goals)
-    visits = plan_visits(robot, scene, visiting_order(diverse(found, goals.count), q_start), q_start, goals)
+    # twice as many as needed, in case some motions collide; the first ``count`` planned are kept
+    tour = visiting_order(diverse(found, 2 * goals.count), q_start)
+    visits = plan_visits(robot, scene, tour, q_start, goals)[: goals.count]
     if len(visits) < 3:
         raise DegenerateInputError(
             f"only {len(visits)} of {goals.candidates} candidate poses show the board to the camera and can be "

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 
 from placebot import __version__
 from placebot.cli.base import Command
+from placebot.cli.calibrate_cmd import CalibrateCommand
 from placebot.cli.dataset_cmd import DatasetCommand
 from placebot.cli.demo_cmd import DemoCommand
 from placebot.cli.evaluate_cmd import EvaluateCommand
@@ -37,6 +38,7 @@ COMMANDS: tuple[Command, ...] = (
     RobotCommand(),
     PlanCommand(),
     ExperimentCommand(),
+    CalibrateCommand(),
 )
 
 
