@@ -127,7 +127,7 @@ def park_martin(A: list[np.ndarray], B: list[np.ndarray]) -> np.ndarray:
 
 def average_pose(poses: list[np.ndarray]) -> np.ndarray:
     """A mean of nearby poses: rotations summed and projected onto SO(3), translations averaged."""
-    R = project_to_so3(sum(T[:3, :3] for T in poses))
+    R = project_to_so3(np.sum([T[:3, :3] for T in poses], axis=0))
     return make_pose(R, np.mean([T[:3, 3] for T in poses], axis=0))
 
 

@@ -41,7 +41,7 @@ class BoardMount(BaseModel):
         """The tcp in the board frame (4,4) [m]."""
         w, h = self.board.size_m
         y = h + self.margin_m + self.handle_m - self.grip_depth_m
-        return make_pose(R_BOARD_TCP, [w / 2, y, self.thickness_m / 2])
+        return make_pose(R_BOARD_TCP, np.array([w / 2, y, self.thickness_m / 2]))
 
     def T_tool_board(self) -> np.ndarray:
         """The board in the tcp frame (4,4) [m]: the nominal hand-eye ``T_tool_board``."""

@@ -73,7 +73,7 @@ def _candidate(rng: np.random.Generator, goals: PoseGoals, K: np.ndarray, size: 
     axis[2] = 0.0
     tilt = np.deg2rad(rng.uniform(goals.min_tilt_deg, goals.max_tilt_deg))
     spin = np.pi + np.deg2rad(rng.uniform(-goals.max_spin_deg, goals.max_spin_deg))  # the handle up: held from above
-    R = exp_rotation(axis / np.linalg.norm(axis) * tilt) @ exp_rotation([0.0, 0.0, spin])
+    R = exp_rotation(axis / np.linalg.norm(axis) * tilt) @ exp_rotation(np.array([0.0, 0.0, spin]))
     bw, bh = mount.board.size_m
     return make_pose(R, centre - R @ np.array([bw / 2, bh / 2, 0.0]))
 

@@ -212,4 +212,6 @@ class CalibrateCommand(Command):
         if stereo_file is not None:
             return run, stereo_file.calibration, stereo_file.calibrated_at
         size = (first.left.shape[1], first.left.shape[0])
+        if first.intrinsics is None:  # frame_intrinsics refused this already
+            raise PlacebotError("the camera sent a rectified frame without intrinsics")
         return run, ideal_stereo(first.intrinsics, size), utc_now()

@@ -177,7 +177,7 @@ def make_header(
         "right_bytes": int(right.nbytes),
     }
     try:
-        return FrameHeader(**fields)
+        return FrameHeader.model_validate(fields)
     except ValidationError as exc:
         raise CameraProtocolError(f"camera frame header: {_validation_message(exc)}") from exc
 
