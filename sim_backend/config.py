@@ -28,6 +28,7 @@ from typing import Any
 
 from pydantic import field_validator, model_validator
 
+from placebot.calibration.held_board import BOARD_OBJECT
 from placebot.errors import choices
 from placebot.io.toml_file import read_toml
 from placebot.motion.collision.cell import READY_JOINTS_DEG, CellLayout
@@ -98,8 +99,9 @@ class SimConfig(ConfigModel):
     @field_validator("object")
     @classmethod
     def _object(cls, v: str) -> str:
-        if v not in all_names("object"):
-            raise ValueError(f"SimConfig.object {v!r} is unknown; valid: {choices(all_names('object'))}")
+        valid = (*all_names("object"), BOARD_OBJECT)  # the board: the hand-eye calibration's held object
+        if v not in valid:
+            raise ValueError(f"SimConfig.object {v!r} is unknown; valid: {choices(valid)}")
         return v
 
     @model_validator(mode="after")

@@ -57,6 +57,7 @@ from placebot.io.shutdown import ShutdownRequest
 from placebot.service.config import ZenohSettings
 from placebot.service.zenoh_session import open_session
 from placebot.shapes.registry import get_shape
+from sim_backend.calibration_board import held_shape
 from sim_backend.cell import SimCell, TrajectoryEvent
 from sim_backend.config import SimSetup
 from sim_backend.errors import CommandError, SimError
@@ -72,9 +73,7 @@ STOP_WAIT_S = 2.0
 def build_cell(setup: SimSetup) -> SimCell:
     """The cell of ``setup``: its object held over its configured area."""
     a = setup.area
-    return SimCell(
-        setup.sim, get_shape(setup.sim.object, "object"), get_shape(a.shape, "area"), a.T_base_area, area_name=a.name
-    )
+    return SimCell(setup.sim, held_shape(setup.sim.object), get_shape(a.shape, "area"), a.T_base_area, area_name=a.name)
 
 
 class SimNode:

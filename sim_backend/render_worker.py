@@ -23,14 +23,16 @@ def _serve(conn: Any, setup: SimSetup) -> None:  # pragma: no cover - runs in th
 
     os.nice(NICENESS)
     from placebot.shapes.registry import get_shape
-    from sim_backend.camera_node import apply_state, labels
+    from sim_backend.calibration_board import held_shape
+    from sim_backend.camera_node import apply_state, labels, painted_bodies
     from sim_backend.cell import SimCell
     from sim_backend.stereo_camera import render_stereo, whiten
 
     a = setup.area
-    obj, area = get_shape(setup.sim.object, "object"), get_shape(a.shape, "area")
+    obj, area = held_shape(setup.sim.object), get_shape(a.shape, "area")
     replica = SimCell(setup.sim, obj, area, a.T_base_area, area_name=a.name)
     whiten(replica.client_id)
+    albedo_of = painted_bodies(replica)
     conn.send(("ready", labels(replica)))
     try:
         while True:
@@ -40,7 +42,7 @@ def _serve(conn: Any, setup: SimSetup) -> None:  # pragma: no cover - runs in th
             state, seq = msg
             try:
                 apply_state(replica, state)
-                cap = render_stereo(replica.client_id, setup.camera, state["time_s"], seq)
+                cap = render_stereo(replica.client_id, setup.camera, state["time_s"], seq, albedo_of)
                 conn.send(("ok", cap))
             except Exception as exc:
                 conn.send(("error", f"{type(exc).__name__}: {exc}"))

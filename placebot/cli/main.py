@@ -10,6 +10,7 @@ from collections.abc import Sequence
 
 from placebot import __version__
 from placebot.cli.base import Command
+from placebot.cli.calibrate_cmd import CalibrateCommand
 from placebot.cli.config_cmd import ConfigCommand
 from placebot.cli.dataset_cmd import DatasetCommand
 from placebot.cli.demo_cmd import DemoCommand
@@ -45,6 +46,7 @@ COMMANDS: tuple[Command, ...] = (
     PerceiveCommand(),
     ConfigCommand(),
     SecurityCommand(),
+    CalibrateCommand(),
 )
 
 
