@@ -10,7 +10,7 @@ import time
 
 import numpy as np
 import pytest
-from test_sim_node import current_joints, ruckig, running_node
+from arm_backends import current_joints, ruckig, running_node
 
 from placebot.devices.arm import JointState
 from placebot.devices.errors import ArmUntrustedError, ExecutionError
@@ -44,7 +44,7 @@ def test_joint_trust_checks():
 
 @pytest.fixture(scope="module")
 def node(tmp_path_factory):
-    with running_node(tmp_path_factory.mktemp("trust"), "trust", "realtime_factor = 1.0\n") as n:
+    with running_node(tmp_path_factory.mktemp("trust"), "trust", sim_lines="realtime_factor = 1.0\n") as n:
         yield n
 
 

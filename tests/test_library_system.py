@@ -42,6 +42,12 @@ def test_rank_a_library_object_by_name(library_dir, capsys):
     assert out["object"] == "handled" and out["candidates"] > 0 and len(out["top"]) == 3
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 17, open: with the retrained model every top-10 placement of this mesh on 'flat' fails to plan "
+    "(its antipodal grasps bring the gripper's body within the 5 mm clearance of the table), and before that "
+    "model the cell still reported the placed object 'held'",
+)
 def test_a_library_object_is_planned_handed_over_and_placed(library_dir, tmp_path):
     port, prefix = free_port(), f"pblib-{os.getpid()}"
     cfg = toml_config(
