@@ -102,7 +102,7 @@ def test_perturbation_is_seeded_and_within_bounds():
         yaw = math.degrees(math.atan2(T[1, 0], T[0, 0]))
         assert math.isclose((yaw - 180.0 - d.dyaw_deg + 180) % 360 - 180, 0.0, abs_tol=1e-9)
         assert np.allclose(d.initial_joints_deg, np.array(READY) + d.djoints_deg)
-    still = perturb((1,), T0, READY, PerturbationBounds(0.0, 0.0, 0.0))
+    still = perturb((1,), T0, READY, PerturbationBounds(area_shift_m=0.0, area_yaw_deg=0.0, joint_deg=0.0))
     assert np.array_equal(still.T_base_area, T0) and np.array_equal(still.initial_joints_deg, READY)
 
 

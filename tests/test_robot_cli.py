@@ -138,7 +138,7 @@ def test_plan_file_inputs(tmp_path, capsys):
         (["--q0", '"ready"'], "--q0 must be a JSON list of 6 joint angles [rad], got '\"ready\"'"),
         (["--object", "teapot"], "unknown object name 'teapot'; valid names: 'plate', 'mug', 'martini'"),
         (["--area", "shelf"], "unknown area name 'shelf'; valid names: 'rack-1', 'rack-2'"),
-        (["--rate-hz", "0"], "MotionLimits.rate_hz must be a positive finite number [Hz], got 0.0"),
+        (["--rate-hz", "0"], "MotionLimits.rate_hz must be a finite number > 0 [Hz], got 0.0"),
     ],
 )
 def test_plan_bad_input_exits_2(args, message, capsys, tmp_path, monkeypatch):

@@ -171,6 +171,9 @@ class ZenohArm(Arm):
         with self._cond:
             if alive != self._alive:
                 log.info("arm node %s is %s", self.keys.base, "alive" if alive else "gone")
+                # a node that comes (back) is a new session of the arm: its clock starts anew, so
+                # continuity is checked from its own first state, not against the one before
+                self._state, self._state_rx, self._untrusted = None, -np.inf, None
             self._alive = alive
             self._cond.notify_all()
 
