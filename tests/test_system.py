@@ -18,7 +18,9 @@ from placebot.shapes.registry import get_shape
 pytestmark = pytest.mark.slow
 
 
-def start_sim(tmp, cfg, port, obj, area, factor):
+def start_sim(tmp, cfg, ports, obj, area, factor):
+    """The cell, connected to the daemon and to the test's session (``ports``): with gossip off
+    (the secure default) a peer talks only to the peers it is linked to."""
     log = open(tmp / f"sim_{obj}.log", "w")
     return subprocess.Popen(
         [
@@ -34,8 +36,7 @@ def start_sim(tmp, cfg, port, obj, area, factor):
             area,
             "--realtime-factor",
             str(factor),
-            "--connect",
-            f"tcp/127.0.0.1:{port}",
+            *[a for p in ports for a in ("--connect", f"tcp/127.0.0.1:{p}")],
             "--listen",
             f"tcp/127.0.0.1:{free_port()}",
         ],
@@ -69,8 +70,9 @@ def system(tmp_path_factory):
     )
     d = DaemonProcess(tmp, cfg)
     d.wait_for("READY=1")
-    s = session(listen=[f"tcp/127.0.0.1:{free_port()}"], connect=[f"tcp/127.0.0.1:{port}"])
-    yield tmp, cfg, d, s, prefix, port
+    sport = free_port()
+    s = session(listen=[f"tcp/127.0.0.1:{sport}"], connect=[f"tcp/127.0.0.1:{port}"])
+    yield tmp, cfg, d, s, prefix, (port, sport)
     s.close()
     assert d.stop() == 0
 

@@ -290,6 +290,15 @@ def encode_capture_error(code: str, message: str) -> bytes:
     return json.dumps({"error": {"code": code, "message": message}}).encode("utf-8")
 
 
+def is_capture_error(payload: bytes) -> bool:
+    """Whether an error reply is the camera node's own (a JSON ``{"error": ...}``), not one
+    that Zenoh made (its "Timeout" when the node did not answer in time)."""
+    try:
+        return isinstance(json.loads(bytes(payload).decode("utf-8")).get("error"), dict)
+    except (UnicodeDecodeError, json.JSONDecodeError, AttributeError):
+        return False
+
+
 def decode_capture_error(payload: bytes) -> str:
     """The client side: ``"code: message"`` of an error reply to a capture."""
     try:

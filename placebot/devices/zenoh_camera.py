@@ -8,7 +8,7 @@ import math
 from typing import Any
 
 from placebot.devices.camera import Camera, StereoFrame
-from placebot.devices.camera_protocol import CameraKeys, decode_capture_error, decode_frame
+from placebot.devices.camera_protocol import CameraKeys, decode_capture_error, decode_frame, is_capture_error
 from placebot.devices.errors import CameraError
 from placebot.devices.registry import register_device
 
@@ -43,10 +43,11 @@ class ZenohCamera(Camera):
         for r in replies:
             if r.ok is not None:
                 return decode_frame(r.ok.payload.to_bytes())
-        if replies:
+        errors = [r.err.payload.to_bytes() for r in replies if r.err is not None]
+        refusals = [e for e in errors if is_capture_error(e)]  # Zenoh's own ("Timeout"): no frame came
+        if refusals:
             raise CameraError(
-                f"the camera on {self.keys.capture} refused the capture: "
-                f"{decode_capture_error(replies[0].err.payload.to_bytes())}"
+                f"the camera on {self.keys.capture} refused the capture: {decode_capture_error(refusals[0])}"
             )
         state = "alive" if self.alive(0.5) else "not alive"
         raise CameraError(
